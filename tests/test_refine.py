@@ -292,3 +292,25 @@ def test_max_edge_caps_the_ball_at_a_lopped_corner():
         e = m.edges[m.edge_curve == c]
         lengths = np.hypot(*(m.points[e[:, 1]] - m.points[e[:, 0]]).T)
         assert lengths.max() <= 0.05 * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("theta", [0.013, 0.313])
+def test_grading_matches_triangle_conforming_at_30_degrees(theta):
+    """The bad-triangle queue serves every triangle at its own shortest-edge priority.
+
+    Triangle slots are reused by each cavity; a slot still queued under its old triangle's
+    bucket used to keep that position, so small bad triangles were served late and the mesh
+    graded out of a fine boundary ~15% worse than Triangle's conforming (-D) mode, the same
+    rules in the same order (1003-1080 points against 889-929 here). Now within 10%.
+    """
+    n = 256
+    ang = np.linspace(0, 2 * np.pi, n + 1)[:-1]
+    hole = np.c_[0.5 + 0.25 * np.cos(ang), 0.5 + 0.25 * np.sin(ang)]
+    rot = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    verts = (np.r_[[(0, 0), (1, 0), (1, 1), (0, 1)], hole] - 0.5) @ rot.T + 0.5
+    segs = np.r_[[(0, 1), (1, 2), (2, 3), (3, 0)], [(4 + i, 4 + (i + 1) % n) for i in range(n)]]
+    prcc = PRCC.from_curves([Line(verts[a], verts[b]) for a, b in segs], holes=[(0.5, 0.5)])
+    m = refine(prcc, Options(min_angle=30.0))
+    _assert_no_small_angle(m, 30.0)
+    ref = triangle.triangulate(dict(vertices=verts, segments=segs, holes=[(0.5, 0.5)]), "pDq30")
+    assert m.n_points <= 1.10 * len(ref["vertices"])

@@ -61,11 +61,12 @@ State = namedtuple(
         "nbr",  # (cap_t, 3) int64 neighbour across the edge opposite vertex i
         "treg",  # (cap_t,) int64 region id, OUTSIDE, or UNKNOWN
         "tmax",  # (cap_t,) float64 largest allowed area
-        "tq",  # (cap_t,) int64 1 while the slot is in the bad-triangle queue
+        "tq",  # (cap_t,) int64 1 + the slot's bucket while it is queued, 0 if not
         "mark",  # (cap_t,) int64 cavity stamps
         "cav",  # (cap_t,) int64 scratch: cavity triangles
         "newt",  # (cap_t,) int64 scratch: new triangles
         "qt",  # (cap_t,) int64 bad-triangle queue: next slot in the same bucket, -1 last
+        "qp",  # (cap_t,) int64 bad-triangle queue: previous slot in the same bucket, -1 first
         "qhead",  # (N_BUCKET,) int64 first slot of each bucket (a LIFO list), -1 empty
         "dirty",  # (cap_t,) int64 triangles whose region is UNKNOWN
         # subcurves (members of C' in the paper)
@@ -97,7 +98,7 @@ State = namedtuple(
 )
 
 _VERTEX = ("xy", "vtri", "vinc")
-_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "qt", "dirty")
+_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "qt", "qp", "dirty")
 _SUBCURVE = ("sa", "sb", "sc", "sta", "stb", "sq", "qs")
 
 
@@ -128,6 +129,7 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         cav=np.zeros(cap_t, i8),
         newt=np.zeros(cap_t, i8),
         qt=np.full(cap_t, -1, i8),
+        qp=np.full(cap_t, -1, i8),
         qhead=np.full(N_BUCKET, -1, i8),
         dirty=np.zeros(cap_t, i8),
         sa=np.full(cap_s, -1, i8),
@@ -162,7 +164,7 @@ def grow(st: State) -> State:
     cap_t = 2 * len(st.tri)
     cap_s = 2 * len(st.sa)
     d = st._asdict()
-    fills = {"qt": -1, "vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
+    fills = {"qt": -1, "qp": -1, "vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
              "sa": -1, "sb": -1, "sc": -1}
     for k in _VERTEX:
         d[k] = _grown(d[k], cap_v, fills.get(k, 0))

@@ -44,9 +44,52 @@ def grid_area(hgrid, hpar, x, y):
     return 0.4330127018922193 * h * h  # sqrt(3) / 4
 
 
+@njit(cache=True, inline="always")
+def queue_unlink(qt, qp, qhead, tq, cnt, t):
+    """Take slot t out of its bucket (a doubly linked list), in O(1)."""
+    b = tq[t] - 1
+    n = qt[t]
+    p = qp[t]
+    if p >= 0:
+        qt[p] = n
+    else:
+        qhead[b] = n
+    if n >= 0:
+        qp[n] = p
+    tq[t] = 0
+    cnt[S.QT_LEN] -= 1
+
+
+@njit(cache=True, inline="always")
+def queue_push(qt, qp, qhead, tq, cnt, t, b):
+    """Queue slot t in bucket b, at the head (LIFO within a bucket: the newest triangles, next
+    to the last insertion, come first and the memory stays warm).
+
+    A slot still queued under another bucket moves: triangle slots are reused by every
+    cavity, and a new triangle must wait in its own bucket, not in the one of the (bigger or
+    smaller) triangle that had the slot before; without the move, small bad triangles were
+    served late, out of shortest-edge order, and the refinement graded ~15% worse at 30 deg.
+    """
+    cur = tq[t] - 1
+    if cur == b:
+        return
+    if cur >= 0:
+        queue_unlink(qt, qp, qhead, tq, cnt, t)
+    h = qhead[b]
+    qt[t] = h
+    qp[t] = -1
+    if h >= 0:
+        qp[h] = t
+    qhead[b] = t
+    tq[t] = b + 1
+    cnt[S.QT_LEN] += 1
+    if b < cnt[S.QT_HEAD]:
+        cnt[S.QT_HEAD] = b
+
+
 @njit(cache=True)
 def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qt,
-              qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
+              qp, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
 
     Returns ``(code, s, t)``: EMPTY, STOP, or ENCROACH with the subcurve s to split for the
@@ -69,9 +112,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
             b += 1
         cnt[S.QT_HEAD] = b
         t = qhead[b]
-        qhead[b] = qt[t]
-        cnt[S.QT_LEN] -= 1
-        tq[t] = 0
+        queue_unlink(qt, qp, qhead, tq, cnt, t)
         r = treg[t]
         ta, tb, tc = tri[t, 0], tri[t, 1], tri[t, 2]
         if r < 0 or ta < 0 or tb < 0 or tc < 0:
@@ -163,6 +204,8 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 p0, p1, p2 = tri[u, 0], tri[u, 1], tri[u, 2]
                 if p0 < 0 or p1 < 0 or p2 < 0:
                     treg[u] = S.OUTSIDE
+                    if tq[u] > 0:
+                        queue_unlink(qt, qp, qhead, tq, cnt, u)
                     continue
                 treg[u] = r
                 ux0, uy0 = xy[p0, 0], xy[p0, 1]
@@ -172,13 +215,10 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                                                 (uy0 + uy1 + uy2) / 3.0))
                 tmax[u] = amax
                 bk = bad_bucket(ux0, uy0, ux1, uy1, ux2, uy2, sin2, amax, exp0, S.N_BUCKET)
-                if bk >= 0 and tq[u] == 0:
-                    qt[u] = qhead[bk]
-                    qhead[bk] = u
-                    cnt[S.QT_LEN] += 1
-                    tq[u] = 1
-                    if bk < cnt[S.QT_HEAD]:
-                        cnt[S.QT_HEAD] = bk
+                if bk >= 0:
+                    queue_push(qt, qp, qhead, tq, cnt, u, bk)
+                elif tq[u] > 0:
+                    queue_unlink(qt, qp, qhead, tq, cnt, u)
             cnt[S.N_CIRC] += 1
             res = 0
         if res == 1:
