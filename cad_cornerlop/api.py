@@ -52,6 +52,7 @@ def mesh(
     max_points: int | None = None,
     split: str = "bisector",
     offcenters: bool = True,
+    lop_angle: float = 90.0,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -78,6 +79,10 @@ def mesh(
         Subcurve split point: perpendicular bisector of the chord, or Section 6's angle bisector.
     offcenters : bool
         Off-centres instead of circumcentres for bad triangles (fewer points).
+    lop_angle : float
+        Lop corners whose curves meet below this angle (degrees). 90 is Algorithm 1 (every
+        acute corner); 60 gives fewer points, with the proof only for straight segments
+        (see :class:`Options`).
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional
@@ -110,6 +115,7 @@ def mesh(
         max_points=max_points,
         split=split,
         offcenters=offcenters,
+        lop_angle=float(lop_angle),
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

@@ -45,6 +45,14 @@ class Options:
     offcenters : bool
         Insert Ungor's off-centres instead of circumcentres for bad triangles (fewer points; the
         off-centre lies on the circumcentre's side of the shortest edge inside the circumcircle).
+    lop_angle : float
+        Corners where two curves meet at a tangent angle below this many degrees are lopped
+        (steps 4-7). 90, the default, is Algorithm 1: every acute corner, and the termination
+        proof covers any input. Lower values (60, say) lop fewer corners and give fewer points:
+        for straight segments and kappa <= 20.7 deg, Ruppert's analysis still bounds the
+        refinement at corners of 60 deg or more; for curves meeting between ``lop_angle`` and
+        90 deg no proof applies, and ``max_points`` is the guard. Lemma 6 is checked by
+        :meth:`~cad_cornerlop.Mesh.verify` either way.
     """
 
     min_angle: float = PROVEN_MIN_ANGLE
@@ -57,6 +65,7 @@ class Options:
     max_points: int | None = None
     split: str = "bisector"
     offcenters: bool = True
+    lop_angle: float = 90.0
 
     def __post_init__(self):
         from .errors import InputError
@@ -75,6 +84,8 @@ class Options:
         for c, h in self.max_edge.items():
             if not (h > 0):
                 raise InputError(f"max_edge[{c}] must be positive, got {h}")
+        if not (0.0 < self.lop_angle <= 90.0):
+            raise InputError(f"lop_angle must be in (0, 90] degrees, got {self.lop_angle}")
         if self.split not in ("bisector", "angle"):
             raise InputError(f"split must be 'bisector' or 'angle', got {self.split!r}")
         if self.size is not None and not callable(self.size):

@@ -327,8 +327,9 @@ class PRCC:
         f = _reg.locate(self._faces, xy)
         return np.append(self._face_region, -1)[f]
 
-    def acute_corners(self):
-        """``(n,) bool``: two curves at the point meet at a tangent angle below 90 degrees.
+    def acute_corners(self, below=90.0):
+        """``(n,) bool``: two curves at the point meet at a tangent angle below ``below``
+        degrees (90: the acute corners of Algorithm 1, step 5).
 
         The angle is the unsigned angle between outgoing tangent directions (a reflex
         300-degree corner counts as 60 degrees); tangency (0 degrees) is acute.
@@ -353,11 +354,12 @@ class PRCC:
         first = np.r_[True, ~same]
         last = np.r_[~same, True]
         wrap = a[last] - a[first]  # first-to-last gap; the circular gap is 2 pi minus it
-        acute = np.minimum(gap, 2 * np.pi - gap) < 0.5 * np.pi - 1e-12
+        lim = np.radians(below) - 1e-12
+        acute = np.minimum(gap, 2 * np.pi - gap) < lim
         out[v[1:][same & acute]] = True
         multi = np.flatnonzero(first) != np.flatnonzero(last)  # points with >= 2 curve ends
         with np.errstate(invalid="ignore"):
-            wa = np.minimum(wrap, 2 * np.pi - wrap) < 0.5 * np.pi - 1e-12
+            wa = np.minimum(wrap, 2 * np.pi - wrap) < lim
         out[v[first][multi & wa]] = True
         return out
 

@@ -186,6 +186,9 @@ def test_bad_options_are_value_errors():
         Options(tau=2.0)
     with pytest.raises(ValueError, match="min_angle"):
         Options(min_angle=61)
+    for bad in (0.0, 95.0):
+        with pytest.raises(ValueError, match="lop_angle"):
+            Options(lop_angle=bad)
     with pytest.raises(ValueError, match="size"):
         refine(shapes.disk(), Options(size=lambda x, y: -1.0 + 0 * x))
 
@@ -314,3 +317,34 @@ def test_grading_matches_triangle_conforming_at_30_degrees(theta):
     _assert_no_small_angle(m, 30.0)
     ref = triangle.triangulate(dict(vertices=verts, segments=segs, holes=[(0.5, 0.5)]), "pDq30")
     assert m.n_points <= 1.10 * len(ref["vertices"])
+
+
+def _corner_angles(prcc):
+    """Smallest angle (degrees) between the chords leaving each input point of a straight PRCC."""
+    out = {}
+    for v in range(len(prcc.points)):
+        dirs = [prcc.points[b if a == v else a] - prcc.points[v]
+                for a, b in prcc.ends if v in (a, b)]
+        ang = sorted(math.atan2(d[1], d[0]) for d in dirs)
+        gaps = [(ang[(i + 1) % len(ang)] - ang[i]) % (2 * math.pi) for i in range(len(ang))]
+        if len(dirs) >= 2:
+            out[v] = math.degrees(min(min(g, 2 * math.pi - g) for g in gaps))
+    return out
+
+
+@pytest.mark.parametrize("kappa", [20.7, 30.0])
+def test_lop_angle_lops_only_the_corners_below_it(kappa):
+    """lop_angle=60 leaves A.poly's 67 deg corners to Ruppert's rules and lops the 45 deg one;
+    the mesh still verifies (Lemma 6) and, on this input, needs fewer points."""
+    d = triangle.get_data("A")
+    segs = np.asarray(d["segments"], int)
+    v = np.asarray(d["vertices"], float)
+    prcc = PRCC.from_curves([Line(v[a], v[b]) for a, b in segs])
+    ang = _corner_angles(prcc)
+    m90 = refine(prcc, Options(min_angle=kappa))
+    m60 = refine(prcc, Options(min_angle=kappa, lop_angle=60.0))
+    assert sorted(m90.lopped) == sorted(p for p, a in ang.items() if a < 90.0)
+    assert sorted(m60.lopped) == sorted(p for p, a in ang.items() if a < 60.0)
+    assert 0 < len(m60.lopped) < len(m90.lopped)
+    assert len(m60.quality().unexplained) == 0
+    assert m60.n_points < m90.n_points

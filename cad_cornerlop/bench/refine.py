@@ -83,25 +83,38 @@ def _ours_prcc(d):
 
 
 def bench_counts(repeat):
+    """Points at the same minimum angle: ours (Algorithm 1, and with lop_angle=60) against
+    Triangle (-q: constrained, diametral lenses, no guarantee next to small input angles) and
+    Triangle -D (conforming Delaunay, diametral circles: the same output contract as ours)."""
     import triangle
 
     from ..options import Options
     from ..refine.driver import refine
 
     print("\n== point counts at the same minimum angle (no size limit) ==")
-    print(f"{'input':28s} {'angle':>6s} {'ours':>8s} {'Triangle':>9s} {'ratio':>6s} {'our min':>8s} {'their min':>9s}")
-    ratios = []
+    print(f"{'input':26s} {'angle':>5s} {'ours':>6s} {'lop60':>6s} {'Tri':>6s} {'Tri-D':>6s} "
+          f"{'/Tri':>6s} {'/Tri-D':>6s} {'60/Tri':>6s} {'60/D':>6s}  min angle ours/lop60/Tri/Tri-D")
+    logs = {k: [] for k in ("tri", "triD", "tri60", "triD60")}
     for name, d in _straight_inputs().items():
         prcc = _ours_prcc(d)
         for q in (PROVEN, 30.0):
             m = refine(prcc, Options(min_angle=q))
+            m60 = refine(prcc, Options(min_angle=q, lop_angle=60.0))
             tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
             r = triangle.triangulate(tin, f"pq{q:.4f}")
-            ratio = m.n_points / len(r["vertices"])
-            ratios.append(ratio)
-            print(f"{name:28s} {q:6.2f} {m.n_points:8d} {len(r['vertices']):9d} {ratio:6.3f} "
-                  f"{m.angles().min():8.2f} {_min_angle(r['vertices'], r['triangles']):9.2f}")
-    print(f"geometric mean of the count ratios: {math.exp(np.mean(np.log(ratios))):.3f}")
+            rd = triangle.triangulate(tin, f"pDq{q:.4f}")
+            nt, nd = len(r["vertices"]), len(rd["vertices"])
+            for k, num, den in (("tri", m.n_points, nt), ("triD", m.n_points, nd),
+                                ("tri60", m60.n_points, nt), ("triD60", m60.n_points, nd)):
+                logs[k].append(math.log(num / den))
+            print(f"{name:26s} {q:5.1f} {m.n_points:6d} {m60.n_points:6d} {nt:6d} {nd:6d} "
+                  f"{m.n_points / nt:6.3f} {m.n_points / nd:6.3f} {m60.n_points / nt:6.3f} "
+                  f"{m60.n_points / nd:6.3f}  {m.angles().min():5.2f}/{m60.angles().min():5.2f}/"
+                  f"{_min_angle(r['vertices'], r['triangles']):5.2f}/"
+                  f"{_min_angle(rd['vertices'], rd['triangles']):5.2f}")
+    g = {k: math.exp(np.mean(v)) for k, v in logs.items()}
+    print(f"geometric means: ours/Triangle {g['tri']:.3f}, ours/Triangle -D {g['triD']:.3f}, "
+          f"lop60/Triangle {g['tri60']:.3f}, lop60/Triangle -D {g['triD60']:.3f}")
 
 
 def bench_square(repeat, area=1e-6):

@@ -125,7 +125,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     pts = np.ascontiguousarray(pk.points, np.float64)
     n_in = len(pts)
     nc = len(pk.t0)
-    acute = np.ascontiguousarray(pr.acute_corners(), np.bool_)
+    acute = np.ascontiguousarray(pr.acute_corners(opts.lop_angle), np.bool_)
 
     tri0, nbr0, vtri0, nt0, same = build(pts)
     if (same >= 0).any():  # validation snaps coincident points; this guards hand-made PRCCs
