@@ -53,6 +53,7 @@ def mesh(
     split: str = "bisector",
     offcenters: bool = True,
     lop_angle: float = 90.0,
+    ball_arcs: bool = False,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -83,6 +84,8 @@ def mesh(
         Lop corners whose curves meet below this angle (degrees). 90 is Algorithm 1 (every
         acute corner); 60 gives fewer points, with the proof only for straight segments
         (see :class:`Options`).
+    ball_arcs : bool
+        Section 6's large-angle fix: pseudo-input arcs around every lopped ball.
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional
@@ -116,6 +119,7 @@ def mesh(
         split=split,
         offcenters=offcenters,
         lop_angle=float(lop_angle),
+        ball_arcs=bool(ball_arcs),
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

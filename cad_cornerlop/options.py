@@ -53,6 +53,11 @@ class Options:
         refinement at corners of 60 deg or more; for curves meeting between ``lop_angle`` and
         90 deg no proof applies, and ``max_points`` is the guard. Lemma 6 is checked by
         :meth:`~cad_cornerlop.Mesh.verify` either way.
+    ball_arcs : bool
+        Section 6's large-angle fix: protect every lopped ball with pseudo-input arcs on its
+        boundary (pieces of at most 60 degrees, kept free of points like a curve; retired
+        when the ball shrinks, their points staying). Fewer large angles next to small input
+        angles, for some more points. Off by default (Algorithm 1 as analysed).
     """
 
     min_angle: float = PROVEN_MIN_ANGLE
@@ -66,6 +71,7 @@ class Options:
     split: str = "bisector"
     offcenters: bool = True
     lop_angle: float = 90.0
+    ball_arcs: bool = False
 
     def __post_init__(self):
         from .errors import InputError

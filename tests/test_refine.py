@@ -348,3 +348,49 @@ def test_lop_angle_lops_only_the_corners_below_it(kappa):
     assert 0 < len(m60.lopped) < len(m90.lopped)
     assert len(m60.quality().unexplained) == 0
     assert m60.n_points < m90.n_points
+
+
+def _largest_angle_near_balls(m):
+    p = m.points[m.triangles]
+    near = np.zeros(len(p), bool)
+    for q, r in zip(m.lopped, m.ball_radius):
+        near |= np.linalg.norm(p - m.points[q], axis=2).max(1) <= 2.0 * r * (1 + 1e-9)
+    ang = []
+    for i in range(3):
+        u, w = p[:, (i + 1) % 3] - p[:, i], p[:, (i + 2) % 3] - p[:, i]
+        ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]),
+                                         (u * w).sum(1))))
+    return np.max(ang, axis=0)[near].max()
+
+
+def test_ball_arcs_cut_the_large_angles_at_a_zero_angle_tangency():
+    """Section 6's fix on the paper's Figure 4 input (five curves tangent at one point): the
+    largest angle near the lopped tangency drops (159 deg without arcs, 136 with, measured)."""
+    from cad_cornerlop import demo
+
+    prcc = demo.tangent_curves()
+    plain = refine(prcc, Options(tau=0.5))
+    arcs = refine(prcc, Options(tau=0.5, ball_arcs=True))
+    assert arcs.stats["ball_arc_points"] > 0 and plain.stats["ball_arc_points"] == 0
+    assert len(arcs.quality().unexplained) == 0
+    assert _largest_angle_near_balls(arcs) < 150.0 < _largest_angle_near_balls(plain)
+    # the arcs are not input curves: every mesh edge lies on a curve of the PRCC
+    assert set(np.unique(arcs.edge_curve)) <= set(range(len(prcc.curves)))
+
+
+@pytest.mark.parametrize("gap", [0.05, 0.01])
+def test_ball_arcs_are_retired_and_remade_when_a_ball_shrinks(gap):
+    """A 10-degree wedge over a plate whose corner (1, -gap) sits under the wedge's corner
+    (1, 0): after the arcs are made, a midpoint on the plate (a curve disjoint from the
+    corner) enters the ball, rule 11 shrinks it, its arcs are retired (their points stay) and
+    new ones are made at the new radius; the mesh still verifies and no point is in a ball."""
+    t = math.radians(10.0)
+    wedge = shapely.Polygon([(0, 0), (1, 0), (math.cos(t), math.sin(t))])
+    plate = shapely.box(-1.0, -0.3, 1.0, -gap)
+    m = cl.mesh(shapely.MultiPolygon([wedge, plate]), ball_arcs=True)
+    assert m.stats["ball_arcs_retired"] >= 1 and m.stats["ball_arc_points"] > 0
+    assert len(m.quality().unexplained) == 0
+    for p, r in zip(m.lopped, m.ball_radius):
+        d = np.hypot(*(m.points - m.points[p]).T)
+        d[p] = np.inf
+        assert d.min() >= r * (1 - 1e-12)

@@ -117,6 +117,38 @@ def bench_counts(repeat):
           f"lop60/Triangle {g['tri60']:.3f}, lop60/Triangle -D {g['triD60']:.3f}")
 
 
+def bench_arcs(repeat):
+    """Section 6's pseudo-input arcs: largest angle next to lopped balls, and the point cost."""
+    from .. import demo
+    from ..options import Options
+    from ..refine.driver import refine
+
+    print("\n== pseudo-input ball arcs (Section 6): largest angle within 2 d(p) of a lopped point ==")
+    cases = {"Figure 4 tangency": demo.tangent_curves()}
+    for name, d in _straight_inputs().items():
+        if name in ("triangle:A.poly", "triangle:la.poly", "wedge_5deg"):
+            cases[name] = _ours_prcc(d)
+    print(f"{'input':20s} {'points':>7s} {'with arcs':>9s} {'max angle':>9s} {'with arcs':>9s}")
+    for name, prcc in cases.items():
+        m0 = refine(prcc, Options())
+        m1 = refine(prcc, Options(ball_arcs=True))
+        print(f"{name:20s} {m0.n_points:7d} {m1.n_points:9d} {_max_angle_near_balls(m0):9.2f} "
+              f"{_max_angle_near_balls(m1):9.2f}")
+
+
+def _max_angle_near_balls(m):
+    p = m.points[m.triangles]
+    near = np.zeros(len(p), bool)
+    for q, r in zip(m.lopped, m.ball_radius):
+        near |= np.linalg.norm(p - m.points[q], axis=2).max(1) <= 2.0 * r * (1 + 1e-9)
+    ang = []
+    for i in range(3):
+        u, w = p[:, (i + 1) % 3] - p[:, i], p[:, (i + 2) % 3] - p[:, i]
+        ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]),
+                                         (u * w).sum(1))))
+    return float(np.max(ang, axis=0)[near].max()) if near.any() else float("nan")
+
+
 def bench_square(repeat, area=1e-6):
     import triangle
 
@@ -216,7 +248,7 @@ def bench_gmsh(repeat, n_target=1_000_000):
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench refine", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", default="counts,square,gmsh,scaling")
+    ap.add_argument("--only", default="counts,arcs,square,gmsh,scaling")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--quick", action="store_true", help="smaller sizes (1e5 triangles)")
     ns = ap.parse_args(argv)
@@ -227,6 +259,8 @@ def main(argv=None):
           f"{os.cpu_count()} cores, python {platform.python_version()}")
     if "counts" in which:
         bench_counts(ns.repeat)
+    if "arcs" in which:
+        bench_arcs(ns.repeat)
     if "square" in which:
         bench_square(ns.repeat, area=1e-5 if ns.quick else 1e-6)
     if "gmsh" in which:

@@ -32,7 +32,15 @@ N_SKIP_OTHER = 16  # bad triangles left alone for numerical reasons (point would
 LAST_KIND = 17  # what the kernel was doing at its last step (for error messages)
 LAST_V = 18  # the last vertex inserted
 BUDGET = 19  # pause (PAUSE) once this many points exist, for progress reports
+NC_REAL = 20  # curve records of the PRCC; records from here on are pseudo-input ball arcs
+N_ARC_POINT = 21  # points added on pseudo-input arcs (Section 6)
+ARC_TODO = 22  # input points below this have had their arcs made (Section 6)
+N_ARC_RETIRE = 23  # pseudo-input arcs retired because their ball shrank
 N_CNT = 32
+
+#: Generations of pseudo-input arcs per lopped ball (a ball that shrinks more often than this
+#: keeps its last arcs' points but gets no new arcs).
+N_ARC_GEN = 6
 
 #: Bad-triangle buckets, by log2 of the shortest edge squared (shortest first).
 N_BUCKET = 160
@@ -43,6 +51,7 @@ BETA = 1
 SPLIT_MODE = 2  # 0 perpendicular bisector, 1 angle bisector
 OFFCENTER = 3  # the off-centre constant (0: circumcentres)
 EXP0 = 4  # binary exponent of (model size)^2 minus 120: bucket 0
+ARCS = 5  # 1: protect lopped balls with pseudo-input arcs (Section 6)
 N_PAR = 8
 
 # -- region labels --------------------------------------------------------------------------
@@ -82,6 +91,9 @@ State = namedtuple(
         "bd2",  # (n_in,) float64 d(p)^2, 0 where the corner is not lopped
         "bq",  # (n_in,) int64 1 while in the ball stack
         "qb",  # (n_in,) int64 encroached-ball stack
+        "arc0",  # (n_in,) int64 first pseudo-arc curve record of the ball, -1 if none
+        "arcn",  # (n_in,) int64 records per generation (the curves at the corner)
+        "arcg",  # (n_in,) int64 generations of arcs made so far
         # curves of the PRCC (after tau pre-splitting)
         "ckind",  # (nc,) int64 curve kind
         "coff",  # (nc + 1,) int64 offsets into cdata
@@ -89,6 +101,7 @@ State = namedtuple(
         "cleft",  # (nc,) int64 region on the left
         "cright",  # (nc,) int64 region on the right
         "cmaxlen2",  # (nc,) float64 squared maximum edge length on the curve (inf: none)
+        "arcv",  # (nc,) int64 a pseudo-arc record's first vertex, -1 while unused
         "regmax",  # (R,) float64 largest area per region
         "hgrid",  # (ny, nx) float64 the size function sampled on a grid (1 x 1 of inf: none)
         "hpar",  # (4,) float64 grid origin x0, y0 and inverse spacings 1/dx, 1/dy
@@ -109,12 +122,16 @@ def _grown(a: np.ndarray, cap: int, fill) -> np.ndarray:
     return out
 
 
-def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=None, hpar=None) -> State:
-    """Empty state with the given capacities; ``curves`` is ``(kind, off, data, left, right, maxlen2)``."""
+def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=None, hpar=None,
+             arcs=None) -> State:
+    """Empty state with the given capacities; ``curves`` is ``(kind, off, data, left, right, maxlen2)``,
+    ``arcs`` ``(arc0, arcn, n_real)`` when lopped balls get pseudo-input arcs (their records
+    follow the PRCC's ``n_real`` curves in ``curves``)."""
     ckind, coff, cdata, cleft, cright, cmaxlen2 = curves
     cnt = np.zeros(N_CNT, np.int64)
     cnt[N_IN] = n_in
     cnt[MAX_POINTS] = max_points
+    cnt[NC_REAL] = len(ckind) if arcs is None else arcs[2]
     i8 = np.int64
     return State(
         xy=np.zeros((cap_v, 2)),
@@ -143,12 +160,16 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         bd2=np.zeros(n_in),
         bq=np.zeros(n_in, i8),
         qb=np.zeros(n_in, i8),
+        arc0=np.full(n_in, -1, i8) if arcs is None else np.ascontiguousarray(arcs[0], i8),
+        arcn=np.zeros(n_in, i8) if arcs is None else np.ascontiguousarray(arcs[1], i8),
+        arcg=np.zeros(n_in, i8),
         ckind=np.ascontiguousarray(ckind, i8),
         coff=np.ascontiguousarray(coff, i8),
         cdata=np.ascontiguousarray(cdata, np.float64),
         cleft=np.ascontiguousarray(cleft, i8),
         cright=np.ascontiguousarray(cright, i8),
         cmaxlen2=np.ascontiguousarray(cmaxlen2, np.float64),
+        arcv=np.full(len(ckind), -1, i8),
         regmax=np.ascontiguousarray(regmax, np.float64),
         hgrid=np.full((1, 1), np.inf) if hgrid is None else np.ascontiguousarray(hgrid, np.float64),
         hpar=np.zeros(4) if hpar is None else np.ascontiguousarray(hpar, np.float64),

@@ -51,6 +51,26 @@ def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
     return ml * ml
 
 
+def _with_arc_records(curves, acute, deg):
+    """Append the circle records of Section 6's pseudo-input arcs to the packed curves:
+    S.N_ARC_GEN generations of one record per curve at every lopped corner (filled by the
+    kernel). Returns the curves and ``(arc0, arcn, n_real)`` for :func:`_state.allocate`."""
+    kind, off, data, left, right, maxlen2 = (np.asarray(a) for a in curves)
+    n_real = len(kind)
+    arcn = np.where(acute, deg, 0).astype(np.int64)
+    per = S.N_ARC_GEN * arcn
+    arc0 = np.where(acute, n_real + np.cumsum(per) - per, -1).astype(np.int64)
+    n_new = int(per.sum())
+    rec = 6  # ARC: cx cy ux uy vx vy
+    kind = np.r_[kind, np.full(n_new, 1, np.int64)]  # curves._eval.ARC
+    off = np.r_[off[:-1], off[-1] + rec * np.arange(n_new + 1)]
+    data = np.r_[data, np.zeros(rec * n_new)]
+    left = np.r_[left, np.full(n_new, -1, np.int64)]
+    right = np.r_[right, np.full(n_new, -1, np.int64)]
+    maxlen2 = np.r_[maxlen2, np.full(n_new, np.inf)]
+    return (kind, off, data, left, right, maxlen2), (arc0, arcn, n_real)
+
+
 def _ball_caps(pts, regmax, opts, ends, maxlen2) -> np.ndarray:
     """Cap on d(p)^2 at each input point: (h / 2)^2 for the target edge length h there (from the
     smallest area bound, and the size function at p), and half the max edge length of the curves
@@ -160,8 +180,15 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.EXP0] = math.frexp(diag2)[1] - 120
 
     curves = (pk.kind, pk.off, pk.data, pk.left, pk.right, _curve_max_len2(pk, parent, opts))
+    arcs = None
+    if opts.ball_arcs and acute.any():
+        curves, arcs = _with_arc_records(curves, acute, deg)
+        cap_v += 12 * int(deg[acute].sum())
+        cap_t = 2 * cap_v + 16
+        cap_s += 12 * int(deg[acute].sum())
     hgrid, hpar = (None, None) if opts.size is None else _size_grid(opts.size, pr)
-    st = S.allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid, hpar)
+    par[S.ARCS] = 1.0 if arcs is not None else 0.0
+    st = S.allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid, hpar, arcs)
     st.xy[:n_in] = pts
     st.tri[:nt0] = tri0
     st.nbr[:nt0] = nbr0
@@ -174,7 +201,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         work = np.empty(int(deg.max(initial=0)) + 8, np.int64)
         st.cnt[S.BUDGET] = np.iinfo(np.int64).max
         if not K.setup(st, np.ascontiguousarray(pk.ends, np.int64), np.asarray(pk.t0, float),
-                       np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2),
+                       np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc]),
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
         st, status = _run(st, margin, work, progress, est)
@@ -250,9 +277,12 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
     nv, nt, ns = (int(st.cnt[i]) for i in (S.NV, S.NT, S.NS))
     tri = st.tri[:nt]
     keep = (st.treg[:nt] >= 0) & (tri.min(1) >= 0)
-    edges = np.stack([st.sa[:ns], st.sb[:ns]], axis=1).copy()
     sc = st.sc[:ns]
-    order = np.lexsort((st.sta[:ns], sc))
+    real = np.flatnonzero((sc >= 0) & (sc < st.cnt[S.NC_REAL]))  # not Section 6's arcs
+    sc = sc[real]
+    edges = np.stack([st.sa[real], st.sb[real]], axis=1)
+    sta, stb = st.sta[real], st.stb[real]
+    order = np.lexsort((sta, sc))
     lopped = np.flatnonzero(acute & (st.bd2 > 0))
     src = np.asarray(getattr(prcc, "source", np.arange(len(prcc.curves))), np.int64)
     return Mesh(
@@ -261,7 +291,7 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
         regions=st.treg[:nt][keep].copy(),
         edges=edges[order],
         edge_curve=parent[sc[order]],
-        edge_param=np.stack([st.sta[:ns], st.stb[:ns]], axis=1)[order],
+        edge_param=np.stack([sta, stb], axis=1)[order],
         curve_source=src,
         region_names=list(prcc.region_names),
         lopped=lopped,
@@ -277,5 +307,7 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
             "rejected": int(st.cnt[S.N_REJECT]),
             "skipped_in_ball": int(st.cnt[S.N_SKIP_BALL]),
             "skipped_numeric": int(st.cnt[S.N_SKIP_OTHER]),
+            "ball_arc_points": int(st.cnt[S.N_ARC_POINT]),
+            "ball_arcs_retired": int(st.cnt[S.N_ARC_RETIRE]),
         },
     )
