@@ -35,7 +35,7 @@ from ..engine._predicates import indiametral
 from . import _state as S
 from ._construct import bad_bucket
 from ._curves import distance_param, point, split_param
-from ._triangles import ENCROACH, grid_area, queue_push, queue_unlink, tri_phase
+from ._triangles import ENCROACH, grid_area, queue_push, tri_phase
 from ._topo import apex_across, find_edge, find_sub, inc_add, inc_remove, is_ghost, vindex
 
 DONE = 0
@@ -127,7 +127,7 @@ def tri_bucket(st, t):
 @njit(cache=True, inline="always")
 def push_tri(st, t, b):
     """Queue slot t in bucket b (each slot at most once, in the bucket of its current triangle)."""
-    queue_push(st.qt, st.qp, st.qhead, st.tq, st.cnt, t, b)
+    queue_push(st.qe, st.qn, st.qeb, st.qhead, st.tq, st.cnt, t, b)
 
 
 @njit(cache=True, inline="always")
@@ -633,8 +633,6 @@ def _set_region(st, u, label):
         bk = tri_bucket(st, u)
     if bk >= 0:
         push_tri(st, u, bk)
-    elif st.tq[u] > 0:  # a reused slot that is no longer bad
-        queue_unlink(st.qt, st.qp, st.qhead, st.tq, st.cnt, u)
 
 
 @njit(cache=True)
@@ -770,7 +768,7 @@ def run(st, sbuf, work, margin):
             st.cnt[S.LAST_KIND] = DOING_TRI
             code, s, t = tri_phase(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa,
                                    st.sb, st.treg, st.tmax, st.tq, st.mark, st.cav, st.newt,
-                                   st.qt, st.qp, st.qhead, st.bd2, st.hgrid, st.hpar, st.regmax,
+                                   st.qe, st.qn, st.qeb, st.qhead, st.bd2, st.hgrid, st.hpar, st.regmax,
                                    st.cnt, st.par, margin)
             if code == ENCROACH:
                 # step 26: SPLITCURVE(s) with no z (Assumption 1(2)); t goes back in the queue

@@ -36,6 +36,9 @@ NC_REAL = 20  # curve records of the PRCC; records from here on are pseudo-input
 N_ARC_POINT = 21  # points added on pseudo-input arcs (Section 6)
 ARC_TODO = 22  # input points below this have had their arcs made (Section 6)
 N_ARC_RETIRE = 23  # pseudo-input arcs retired because their ball shrank
+QT_FREE = 24  # bad-triangle queue: head of the free-entry list, -1 none
+QT_BUMP = 25  # bad-triangle queue: entries ever used (the rest of qe is untouched)
+QT_DROP = 26  # pushes dropped for want of an entry (the final re-queue round finds them)
 N_CNT = 32
 
 #: Generations of pseudo-input arcs per lopped ball (a ball that shrinks more often than this
@@ -70,13 +73,14 @@ State = namedtuple(
         "nbr",  # (cap_t, 3) int64 neighbour across the edge opposite vertex i
         "treg",  # (cap_t,) int64 region id, OUTSIDE, or UNKNOWN
         "tmax",  # (cap_t,) float64 largest allowed area
-        "tq",  # (cap_t,) int64 1 + the slot's bucket while it is queued, 0 if not
+        "tq",  # (cap_t,) int64 1 + the slot's valid queue entry, 0 if none
         "mark",  # (cap_t,) int64 cavity stamps
         "cav",  # (cap_t,) int64 scratch: cavity triangles
         "newt",  # (cap_t,) int64 scratch: new triangles
-        "qt",  # (cap_t,) int64 bad-triangle queue: next slot in the same bucket, -1 last
-        "qp",  # (cap_t,) int64 bad-triangle queue: previous slot in the same bucket, -1 first
-        "qhead",  # (N_BUCKET,) int64 first slot of each bucket (a LIFO list), -1 empty
+        "qe",  # (2 cap_t,) int64 bad-triangle queue entries: the slot queued
+        "qn",  # (2 cap_t,) int64 next entry in the same bucket (or in the free list), -1 last
+        "qeb",  # (2 cap_t,) int64 the entry's bucket
+        "qhead",  # (N_BUCKET,) int64 first entry of each bucket (a LIFO list), -1 empty
         "dirty",  # (cap_t,) int64 triangles whose region is UNKNOWN
         # subcurves (members of C' in the paper)
         "sa",  # (cap_s,) int64 start vertex
@@ -111,7 +115,7 @@ State = namedtuple(
 )
 
 _VERTEX = ("xy", "vtri", "vinc")
-_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "qt", "qp", "dirty")
+_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "dirty")
 _SUBCURVE = ("sa", "sb", "sc", "sta", "stb", "sq", "qs")
 
 
@@ -131,6 +135,7 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
     cnt = np.zeros(N_CNT, np.int64)
     cnt[N_IN] = n_in
     cnt[MAX_POINTS] = max_points
+    cnt[QT_FREE] = -1
     cnt[NC_REAL] = len(ckind) if arcs is None else arcs[2]
     i8 = np.int64
     return State(
@@ -145,8 +150,9 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         mark=np.zeros(cap_t, i8),
         cav=np.zeros(cap_t, i8),
         newt=np.zeros(cap_t, i8),
-        qt=np.full(cap_t, -1, i8),
-        qp=np.full(cap_t, -1, i8),
+        qe=np.full(2 * cap_t, -1, i8),
+        qn=np.full(2 * cap_t, -1, i8),
+        qeb=np.full(2 * cap_t, -1, i8),
         qhead=np.full(N_BUCKET, -1, i8),
         dirty=np.zeros(cap_t, i8),
         sa=np.full(cap_s, -1, i8),
@@ -185,7 +191,7 @@ def grow(st: State) -> State:
     cap_t = 2 * len(st.tri)
     cap_s = 2 * len(st.sa)
     d = st._asdict()
-    fills = {"qt": -1, "qp": -1, "vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
+    fills = {"vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
              "sa": -1, "sb": -1, "sc": -1}
     for k in _VERTEX:
         d[k] = _grown(d[k], cap_v, fills.get(k, 0))
@@ -194,4 +200,7 @@ def grow(st: State) -> State:
     for k in _SUBCURVE:
         d[k] = _grown(d[k], cap_s, fills.get(k, 0))
     d["inext"] = _grown(st.inext, 2 * cap_s, -1)
+    d["qe"] = _grown(st.qe, 2 * cap_t, -1)
+    d["qn"] = _grown(st.qn, 2 * cap_t, -1)
+    d["qeb"] = _grown(st.qeb, 2 * cap_t, -1)
     return State(**d)

@@ -45,51 +45,63 @@ def grid_area(hgrid, hpar, x, y):
 
 
 @njit(cache=True, inline="always")
-def queue_unlink(qt, qp, qhead, tq, cnt, t):
-    """Take slot t out of its bucket (a doubly linked list), in O(1)."""
-    b = tq[t] - 1
-    n = qt[t]
-    p = qp[t]
-    if p >= 0:
-        qt[p] = n
-    else:
-        qhead[b] = n
-    if n >= 0:
-        qp[n] = p
-    tq[t] = 0
-    cnt[S.QT_LEN] -= 1
-
-
-@njit(cache=True, inline="always")
-def queue_push(qt, qp, qhead, tq, cnt, t, b):
+def queue_push(qe, qn, qeb, qhead, tq, cnt, t, b):
     """Queue slot t in bucket b, at the head (LIFO within a bucket: the newest triangles, next
     to the last insertion, come first and the memory stays warm).
 
-    A slot still queued under another bucket moves: triangle slots are reused by every
-    cavity, and a new triangle must wait in its own bucket, not in the one of the (bigger or
-    smaller) triangle that had the slot before; without the move, small bad triangles were
-    served late, out of shortest-edge order, and the refinement graded ~15% worse at 30 deg.
+    Entries are separate from slots and checked when popped: the slot's ``tq`` names its one
+    valid entry. Triangle slots are reused by every cavity; a slot queued for its old triangle
+    gets a new entry in the bucket of its new one, and the old entry goes stale. (Keeping the
+    old position, as slot-linked lists must, served small bad triangles late, out of
+    shortest-edge order: the mesh graded ~15% worse at 30 deg than Triangle's -D mode.) Entries
+    are recycled most recent first, so pushes and pops touch warm memory only. Without a free
+    entry the push is dropped and counted; the driver's final re-queue round finds the triangle.
     """
-    cur = tq[t] - 1
-    if cur == b:
-        return
-    if cur >= 0:
-        queue_unlink(qt, qp, qhead, tq, cnt, t)
-    h = qhead[b]
-    qt[t] = h
-    qp[t] = -1
-    if h >= 0:
-        qp[h] = t
-    qhead[b] = t
-    tq[t] = b + 1
+    old = tq[t] - 1
+    if old >= 0 and qe[old] == t and qeb[old] == b:
+        return  # already waiting in this bucket: keep its place
+    e = cnt[S.QT_FREE]
+    if e >= 0:
+        cnt[S.QT_FREE] = qn[e]
+    else:
+        e = cnt[S.QT_BUMP]
+        if e >= len(qe):
+            cnt[S.QT_DROP] += 1
+            return
+        cnt[S.QT_BUMP] = e + 1
+    qe[e] = t
+    qeb[e] = b
+    qn[e] = qhead[b]
+    qhead[b] = e
+    tq[t] = e + 1
     cnt[S.QT_LEN] += 1
     if b < cnt[S.QT_HEAD]:
         cnt[S.QT_HEAD] = b
 
 
+@njit(cache=True, inline="always")
+def queue_pop(qe, qn, qhead, tq, cnt):
+    """The slot of the first entry of the lowest non-empty bucket, or -1 if that entry is
+    stale; the entry is freed. Call only while cnt[QT_LEN] > 0."""
+    b = cnt[S.QT_HEAD]
+    while qhead[b] < 0:
+        b += 1
+    cnt[S.QT_HEAD] = b
+    e = qhead[b]
+    qhead[b] = qn[e]
+    cnt[S.QT_LEN] -= 1
+    t = qe[e]
+    qn[e] = cnt[S.QT_FREE]
+    cnt[S.QT_FREE] = e
+    if tq[t] != e + 1:
+        return -1
+    tq[t] = 0
+    return t
+
+
 @njit(cache=True)
-def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qt,
-              qp, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
+def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
+              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
 
     Returns ``(code, s, t)``: EMPTY, STOP, or ENCROACH with the subcurve s to split for the
@@ -106,13 +118,9 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         if (nv + margin >= cap_v or cnt[S.NT] + 2 * margin >= cap_t
                 or nv >= cnt[S.MAX_POINTS] or nv >= cnt[S.BUDGET]):
             return STOP, -1, -1
-        # pop the first slot of the lowest non-empty bucket (LIFO within a bucket)
-        b = cnt[S.QT_HEAD]
-        while qhead[b] < 0:
-            b += 1
-        cnt[S.QT_HEAD] = b
-        t = qhead[b]
-        queue_unlink(qt, qp, qhead, tq, cnt, t)
+        t = queue_pop(qe, qn, qhead, tq, cnt)
+        if t < 0:
+            continue
         r = treg[t]
         ta, tb, tc = tri[t, 0], tri[t, 1], tri[t, 2]
         if r < 0 or ta < 0 or tb < 0 or tc < 0:
@@ -204,8 +212,6 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 p0, p1, p2 = tri[u, 0], tri[u, 1], tri[u, 2]
                 if p0 < 0 or p1 < 0 or p2 < 0:
                     treg[u] = S.OUTSIDE
-                    if tq[u] > 0:
-                        queue_unlink(qt, qp, qhead, tq, cnt, u)
                     continue
                 treg[u] = r
                 ux0, uy0 = xy[p0, 0], xy[p0, 1]
@@ -216,9 +222,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 tmax[u] = amax
                 bk = bad_bucket(ux0, uy0, ux1, uy1, ux2, uy2, sin2, amax, exp0, S.N_BUCKET)
                 if bk >= 0:
-                    queue_push(qt, qp, qhead, tq, cnt, u, bk)
-                elif tq[u] > 0:
-                    queue_unlink(qt, qp, qhead, tq, cnt, u)
+                    queue_push(qe, qn, qeb, qhead, tq, cnt, u, bk)
             cnt[S.N_CIRC] += 1
             res = 0
         if res == 1:
