@@ -54,6 +54,7 @@ def mesh(
     offcenters: bool = True,
     lop_angle: float = 90.0,
     ball_arcs: bool = False,
+    smooth: int = 0,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -86,6 +87,8 @@ def mesh(
         (see :class:`Options`).
     ball_arcs : bool
         Section 6's large-angle fix: pseudo-input arcs around every lopped ball.
+    smooth : int
+        Sweeps of angle smoothing after the refinement (0: none); see :class:`Options`.
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional
@@ -120,6 +123,7 @@ def mesh(
         offcenters=offcenters,
         lop_angle=float(lop_angle),
         ball_arcs=bool(ball_arcs),
+        smooth=int(smooth),
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

@@ -69,6 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--tau", type=float, default=0.5, metavar="T", help="curve total-variation bound, rad")
     m.add_argument("--lop-angle", type=float, default=90.0, metavar="DEG",
                    help="lop corners below this angle (default 90: every acute corner, as the paper)")
+    m.add_argument("--smooth", type=int, default=0, metavar="N",
+                   help="sweeps of angle smoothing after the refinement (0: none)")
     m.add_argument("--ball-arcs", action="store_true",
                    help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
     m.add_argument("--max-points", type=int, metavar="N", help="point cap")
@@ -215,7 +217,7 @@ def summary(m, seconds) -> str:
 
 def _mesh_options(args):
     opts = dict(min_angle=args.min_angle, max_area=args.max_area, beta=args.beta, tau=args.tau,
-                lop_angle=args.lop_angle, ball_arcs=args.ball_arcs,
+                lop_angle=args.lop_angle, ball_arcs=args.ball_arcs, smooth=args.smooth,
                 max_points=args.max_points)
     if args.size is not None:
         h = float(args.size)

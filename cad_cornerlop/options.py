@@ -72,6 +72,7 @@ class Options:
     offcenters: bool = True
     lop_angle: float = 90.0
     ball_arcs: bool = False
+    smooth: int = 0
 
     def __post_init__(self):
         from .errors import InputError
@@ -90,6 +91,8 @@ class Options:
         for c, h in self.max_edge.items():
             if not (h > 0):
                 raise InputError(f"max_edge[{c}] must be positive, got {h}")
+        if isinstance(self.smooth, bool) or not isinstance(self.smooth, int) or not 0 <= self.smooth <= 1000:
+            raise InputError(f"smooth must be a number of sweeps in 0..1000, got {self.smooth!r}")
         if not (0.0 < self.lop_angle <= 90.0):
             raise InputError(f"lop_angle must be in (0, 90] degrees, got {self.lop_angle}")
         if self.split not in ("bisector", "angle"):

@@ -394,3 +394,42 @@ def test_ball_arcs_are_retired_and_remade_when_a_ball_shrinks(gap):
         d = np.hypot(*(m.points - m.points[p]).T)
         d[p] = np.inf
         assert d.min() >= r * (1 - 1e-12)
+
+
+def test_smoothing_raises_the_smallest_angle_and_keeps_every_guarantee():
+    """A plate with a circular hole, kappa 30: smoothing (points move, flips restore Delaunay,
+    rules 11-13 run again) lifts the smallest angle; the mesh verifies and the area bound holds."""
+    plate = shapely.box(0, 0, 2, 1).difference(shapely.Point(0.7, 0.5).buffer(0.25, 64))
+    plain = cl.mesh(plate, min_angle=30, max_area=2e-3)
+    smooth = cl.mesh(plate, min_angle=30, max_area=2e-3, smooth=6)
+    assert smooth.angles().min() > plain.angles().min() + 2.0
+    assert _areas(smooth).max() <= 2e-3
+    # points on the circle slid along it: still on the exact curve
+    on = np.unique(smooth.edges)
+    r = np.hypot(smooth.points[on, 0] - 0.7, smooth.points[on, 1] - 0.5)
+    near_hole = r < 0.3
+    assert near_hole.sum() > 20 and np.abs(r[near_hole] - 0.25).max() < 1e-12
+
+
+@pytest.mark.parametrize("deg", [5.0, 15.0])
+def test_smoothing_next_to_lopped_corners(deg):
+    t = math.radians(deg)
+    wedge = shapely.Polygon([(0, 0), (1, 0), (math.cos(t), math.sin(t))])
+    m = cl.mesh(wedge, max_area=1e-3, smooth=4)
+    assert len(m.quality().unexplained) == 0
+    assert _areas(m).max() <= 1e-3
+
+
+def test_smoothing_with_a_size_function_keeps_the_size():
+    size = lambda x, y: 0.02 + 0.1 * x  # noqa: E731
+    m = cl.mesh(shapely.box(0, 0, 1, 1), size=size, smooth=4)
+    p = m.points[m.triangles]
+    c = p.mean(1)
+    h = size(c[:, 0], c[:, 1])
+    assert (_areas(m) <= math.sqrt(3) / 4 * h * h * (1 + 1e-9)).all()
+
+
+def test_bad_smooth_values_are_refused():
+    for bad in (-1, 2.5, True, 5000):
+        with pytest.raises(ValueError, match="smooth"):
+            Options(smooth=bad)

@@ -210,6 +210,12 @@ def bench_gmsh(repeat, n_target=1_000_000):
     a = 2.0 * area / n_target
     t_ours, m = _best(lambda: cl.mesh(sk, max_area=a), repeat)
     t_33, m33 = _best(lambda: cl.mesh(sk, max_area=a, min_angle=33.0), repeat)
+    # quality settings: gmsh's uniform boundary (every curve edge at most h), kappa 34 and
+    # 6 sweeps of smoothing
+    h_q = math.sqrt(4.0 * a / math.sqrt(3.0))
+    n_curves = len(cl.to_prcc(sk)[0].curves)
+    t_q, mq = _best(lambda: cl.mesh(sk, max_area=a, min_angle=34.0, smooth=6,
+                                    max_edge={c: h_q for c in range(n_curves)}), repeat)
 
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "plate.brep")
@@ -239,10 +245,13 @@ def bench_gmsh(repeat, n_target=1_000_000):
           f"min angle {m.angles().min():.2f}")
     print(f"ours  {t_33:7.3f} s  {m33.n_triangles:9d} triangles  {1e6 * t_33 / m33.n_triangles:6.3f} us/tri  "
           f"min angle {m33.angles().min():.2f}  (min_angle=33)")
+    print(f"ours  {t_q:7.3f} s  {mq.n_triangles:9d} triangles  {1e6 * t_q / mq.n_triangles:6.3f} us/tri  "
+          f"min angle {mq.angles().min():.2f}  (min_angle=34, max_edge=h, smooth=6)")
     print(f"gmsh  {t_gmsh:7.3f} s  {len(tri):9d} triangles  {1e6 * t_gmsh / len(tri):6.3f} us/tri  "
           f"min angle {_min_angle(xyz, tri):.2f}")
     per = (t_gmsh / len(tri)) / (t_ours / m.n_triangles)
-    print(f"gmsh time per triangle / ours: {per:.1f}x")
+    per_q = (t_gmsh / len(tri)) / (t_q / mq.n_triangles)
+    print(f"gmsh time per triangle / ours: {per:.1f}x (default), {per_q:.1f}x (quality settings)")
 
 
 def main(argv=None):

@@ -672,6 +672,16 @@ def mark_all_dirty(st):
 
 
 @njit(cache=True)
+def requeue_all(st):
+    """Queue every live subcurve for the encroachment test and every bad triangle (after
+    smoothing moved points); returns how many triangles are queued."""
+    for s in range(st.cnt[S.NS]):
+        if st.sc[s] >= 0:
+            push_sub(st, s)
+    return requeue_bad(st)
+
+
+@njit(cache=True)
 def requeue_bad(st):
     """Queue every bad triangle in the domain; returns how many are queued."""
     for t in range(st.cnt[S.NT]):

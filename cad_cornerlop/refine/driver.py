@@ -17,6 +17,7 @@ from ..mesh import Mesh
 from ..options import Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
+from ._smooth import repair_all, smooth_sweep
 
 _SQRT3_4 = math.sqrt(3.0) / 4.0
 
@@ -49,6 +50,49 @@ def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
     for c, h in opts.max_edge.items():
         ml[parent == int(c)] = np.minimum(ml[parent == int(c)], h)
     return ml * ml
+
+
+def _rounds(st, status, opts, regmax, margin, work, progress, est):
+    """Re-queue every bad triangle once more (a ball that shrank after a triangle was skipped
+    for lying in it frees that triangle), with the size function checked exactly at the
+    centroids (the kernel interpolated it on a grid); stop when a round adds no point."""
+    for _ in range(_MAX_ROUNDS):
+        if status != K.DONE:
+            break
+        nv0 = int(st.cnt[S.NV])
+        if opts.size is not None:
+            _apply_size(st, opts.size, regmax)
+        elif K.requeue_bad(st) == 0:
+            break
+        st, status = _run(st, margin, work, progress, est)
+        if int(st.cnt[S.NV]) == nv0:
+            break
+    return st, status
+
+
+#: Smoothing, then repair by rules 11-13, at most this many times.
+_SMOOTH_CYCLES = 4
+
+#: Smoothing works on stars with an angle below this (degrees).
+SMOOTH_TARGET = 38.0
+
+
+def _smooth(st, opts, acute):
+    """``opts.smooth`` sweeps of :func:`_smooth.smooth_sweep` over the free points."""
+    balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
+    n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
+    sin2k = math.sin(math.radians(opts.min_angle)) ** 2
+    target = math.sin(math.radians(max(SMOOTH_TARGET, opts.min_angle))) ** 2
+    for _ in range(int(opts.smooth)):
+        moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
+                             st.treg, st.tmax, st.bd2, balls, n_in, nv, sin2k, target, 6,
+                             True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata,
+                             st.cmaxlen2, int(st.cnt[S.NC_REAL]))
+        if moved < 0:
+            repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
+                       int(st.cnt[S.NT]))
+        if moved == 0:
+            break
 
 
 def _with_arc_records(curves, acute, deg):
@@ -205,19 +249,18 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
         st, status = _run(st, margin, work, progress, est)
-        # Rounds: re-queue every bad triangle once more (a ball that shrank after a triangle
-        # was skipped for lying in it frees that triangle), with the size function checked
-        # exactly at the centroids (the kernel interpolated it on a grid); stop when a round
-        # adds no point.
-        for _ in range(_MAX_ROUNDS):
+        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est)
+        for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
             nv0 = int(st.cnt[S.NV])
-            if opts.size is not None:
-                _apply_size(st, opts.size, regmax)
-            elif K.requeue_bad(st) == 0:
-                break
+            _smooth(st, opts, acute)
+            # whatever a move spoiled (a subcurve it encroached, a triangle below kappa, an area
+            # bound broken by a flip) goes back through rules 11-13; smooth again if they added
+            # points
+            K.requeue_all(st)
             st, status = _run(st, margin, work, progress, est)
+            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est)
             if int(st.cnt[S.NV]) == nv0:
                 break
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
