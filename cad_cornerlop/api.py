@@ -123,7 +123,7 @@ def mesh(
         offcenters=offcenters,
         lop_angle=float(lop_angle),
         ball_arcs=bool(ball_arcs),
-        smooth=int(smooth),
+        smooth=smooth,
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

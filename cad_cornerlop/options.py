@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 
 #: The minimum angle Pav & Walkington prove for straight input away from small input angles:
@@ -91,8 +92,13 @@ class Options:
         for c, h in self.max_edge.items():
             if not (h > 0):
                 raise InputError(f"max_edge[{c}] must be positive, got {h}")
-        if isinstance(self.smooth, bool) or not isinstance(self.smooth, int) or not 0 <= self.smooth <= 1000:
+        try:
+            sweeps = None if isinstance(self.smooth, bool) else operator.index(self.smooth)
+        except TypeError:
+            sweeps = None
+        if sweeps is None or not 0 <= sweeps <= 1000:
             raise InputError(f"smooth must be a number of sweeps in 0..1000, got {self.smooth!r}")
+        object.__setattr__(self, "smooth", int(sweeps))
         if not (0.0 < self.lop_angle <= 90.0):
             raise InputError(f"lop_angle must be in (0, 90] degrees, got {self.lop_angle}")
         if self.split not in ("bisector", "angle"):

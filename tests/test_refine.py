@@ -430,6 +430,9 @@ def test_smoothing_with_a_size_function_keeps_the_size():
 
 
 def test_bad_smooth_values_are_refused():
-    for bad in (-1, 2.5, True, 5000):
+    for bad in (-1, 2.5, True, 5000, "3"):
         with pytest.raises(ValueError, match="smooth"):
             Options(smooth=bad)
+        with pytest.raises(ValueError, match="smooth"):
+            cl.mesh(shapely.box(0, 0, 1, 1), smooth=bad)
+    assert Options(smooth=np.int64(2)).smooth == 2
