@@ -352,7 +352,19 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
     overflow = False
     moved = 0
     dom = np.zeros(64, np.bool_)
+    # only the corners of the triangles below the target can move
+    todo = np.zeros(nv, np.bool_)
+    for t in range(len(tri)):
+        a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+        if a < 0 or b < 0 or c < 0 or treg[t] < 0 or a >= nv or b >= nv or c >= nv:
+            continue
+        if _q(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) < target_q:
+            todo[a] = True
+            todo[b] = True
+            todo[c] = True
     for v in range(n_in, nv):
+        if not todo[v]:
+            continue
         if vinc[v] >= 0:
             if slide:
                 moved += _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
