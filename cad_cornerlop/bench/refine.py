@@ -273,7 +273,7 @@ def main(argv=None):
     if "square" in which:
         bench_square(ns.repeat, area=1e-5 if ns.quick else 1e-6)
     if "gmsh" in which:
-        bench_gmsh(1 if not ns.quick else ns.repeat, n_target=100_000 if ns.quick else 1_000_000)
+        bench_gmsh(ns.repeat, n_target=100_000 if ns.quick else 1_000_000)  # ours best of repeat, gmsh once
     if "scaling" in which and not ns.quick:
         bench_scaling(1)
     return 0
