@@ -409,6 +409,12 @@ def test_smoothing_raises_the_smallest_angle_and_keeps_every_guarantee():
     r = np.hypot(smooth.points[on, 0] - 0.7, smooth.points[on, 1] - 0.5)
     near_hole = r < 0.3
     assert near_hole.sum() > 20 and np.abs(r[near_hole] - 0.25).max() < 1e-12
+    # points on the outer edges (the convex hull) slid too, and stay on their lines exactly
+    outer = on[r > 0.3]
+    x, y = smooth.points[outer].T
+    assert (np.minimum.reduce([x, 2 - x, y, 1 - y]) == 0.0).all()
+    before = {tuple(q) for q in plain.points[np.unique(plain.edges)]}
+    assert sum(tuple(q) not in before for q in smooth.points[outer]) > 5
 
 
 @pytest.mark.parametrize("deg", [5.0, 15.0])

@@ -183,7 +183,7 @@ def repair_all(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, nt):
 
 @njit(cache=True)
 def _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a, b, s_in, s_out,
-                 maxlen2, balls, bd2):
+                 maxlen2, balls, bd2, hp, hq):
     """Exact checks of a new position (x, y) of a curve point between its curve neighbours a
     and b: every star triangle counter-clockwise, the domain ones within their area bounds, the
     two subcurves a-v and v-b no longer than allowed and with empty closed diametral disks, the
@@ -192,9 +192,14 @@ def _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a, b,
     bx, by = xy[b, 0], xy[b, 1]
     if (ax - x) ** 2 + (ay - y) ** 2 > maxlen2 or (bx - x) ** 2 + (by - y) ** 2 > maxlen2:
         return False
+    # on the hull the point must not go inside it: the hull stays convex at it (exact)
+    if hp >= 0 and orient2d(x, y, xy[hq, 0], xy[hq, 1], xy[hp, 0], xy[hp, 1]) < 0.0:
+        return False
     for i in range(n):
         p = link[i]
         q = link[i + 1]
+        if p < 0 or q < 0:
+            continue  # a ghost triangle: the hull test above stands for it
         px, py = xy[p, 0], xy[p, 1]
         qx, qy = xy[q, 0], xy[q, 1]
         if orient2d(x, y, px, py, qx, qy) <= 0.0:
@@ -237,7 +242,8 @@ def _dom_q(xy, link, dom, n, x, y):
 def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd2, balls, ckind,
            coff, cdata, cmaxlen2, nc_real, v, sin2_kappa, target_q, iters, link, star, outer, dom,
            amax, stack):
-    """Move curve point v along its curve, between its neighbours on it; 1 if it moved."""
+    """Move curve point v along its curve, between its neighbours on it: 1 if it moved, -1 if
+    it moved and the flips outgrew their stack (:func:`repair_all` must follow), else 0."""
     r1 = vinc[v]
     r2 = inext[r1]
     if r2 < 0 or inext[r2] >= 0:
@@ -262,15 +268,15 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             return 0
         p = tri[t, (j + 1) % 3]
         q = tri[t, (j + 2) % 3]
-        if p < 0 or q < 0:
-            return 0  # on the hull
-        link[n] = p
+        link[n] = p  # -1 (the ghost vertex) when v is on the convex hull
         star[n] = t
         amax[n] = tmax[t]
-        dom[n] = treg[t] >= 0
-        u = nbr[t, j]
-        k = _other(tri, u, p, q)
-        outer[n] = tri[u, k] if k >= 0 else -1
+        dom[n] = treg[t] >= 0 and p >= 0 and q >= 0
+        outer[n] = -1
+        if p >= 0 and q >= 0:
+            u = nbr[t, j]
+            k = _other(tri, u, p, q)
+            outer[n] = tri[u, k] if k >= 0 else -1
         n += 1
         t = nbr[t, (j + 1) % 3]
         if t == t0:
@@ -278,6 +284,12 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     if t != t0 or n < 3:
         return 0
     link[n] = link[0]
+    hp = -1  # on the hull: the hull neighbours, before and after the ghost vertex (CCW)
+    hq = -1
+    for i in range(n):
+        if link[i] < 0:
+            hp = link[i - 1] if i > 0 else link[n - 1]
+            hq = link[i + 1]
     ox, oy = xy[v, 0], xy[v, 1]
     cur = _dom_q(xy, link, dom, n, ox, oy)
     if cur >= target_q or cur < sin2_kappa:
@@ -297,7 +309,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
         x, y = point(ckind, cdata, coff, c, tt)
         qq = _dom_q(xy, link, dom, n, x, y)
         if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a,
-                                      b, s_in, s_out, cmaxlen2[c], balls, bd2):
+                                      b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
             best = qq
             bt = tt
             break
@@ -312,7 +324,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             x, y = point(ckind, cdata, coff, c, tt)
             qq = _dom_q(xy, link, dom, n, x, y)
             if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x,
-                                          y, a, b, s_in, s_out, cmaxlen2[c], balls, bd2):
+                                          y, a, b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
                 best = qq
                 bt = tt
                 improved = True
@@ -332,7 +344,8 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
         stack[2 * top], stack[2 * top + 1] = t, j
         stack[2 * top + 2], stack[2 * top + 3] = t, (j + 1) % 3
         top += 2
-    _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top)
+    if _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top) < 0:
+        return -1  # moved, but the flips outgrew the stack
     return 1
 
 
@@ -367,9 +380,13 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
             continue
         if vinc[v] >= 0:
             if slide:
-                moved += _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
+                res = _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
                                 bd2, balls, ckind, coff, cdata, cmaxlen2, nc_real, v,
                                 sin2_kappa, target_q, iters, link, star, outer, dom, amax, stack)
+                if res != 0:
+                    moved += 1
+                if res < 0:
+                    overflow = True
             continue  # on a curve
         # the star, counter-clockwise: triangles (v, link[i], link[i + 1]), link[n] = link[0]
         t0 = vtri[v]
