@@ -51,8 +51,9 @@ def _q(ax, ay, bx, by, cx, cy):
 
 
 @njit(cache=True)
-def _star_q(xy, link, n, x, y):
-    """Smallest sin^2-angle of the star of a point at (x, y) with link ``link[:n + 1]``."""
+def _star_q(xy, link, n, x, y, floor=-2.0):
+    """Smallest sin^2-angle of the star of a point at (x, y) with link ``link[:n + 1]``; stops
+    early (returning a value <= ``floor``) once a triangle is no better than ``floor``."""
     m = 2.0
     for i in range(n):
         a = link[i]
@@ -60,6 +61,8 @@ def _star_q(xy, link, n, x, y):
         q = _q(x, y, xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1])
         if q < m:
             m = q
+            if m <= floor:
+                return m
     return m
 
 
@@ -228,13 +231,16 @@ def _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a, b,
 
 
 @njit(cache=True)
-def _dom_q(xy, link, dom, n, x, y):
+def _dom_q(xy, link, dom, n, x, y, floor=-2.0):
+    """_star_q over the star's triangles inside the domain."""
     m = 2.0
     for i in range(n):
         if dom[i]:
             q = _q(x, y, xy[link[i], 0], xy[link[i], 1], xy[link[i + 1], 0], xy[link[i + 1], 1])
             if q < m:
                 m = q
+                if m <= floor:
+                    return m
     return m
 
 
@@ -307,7 +313,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     for f in (1.0, 0.5, 0.25):  # toward the parameter midpoint, then a compass search
         tt = tv + f * (tm - tv)
         x, y = point(ckind, cdata, coff, c, tt)
-        qq = _dom_q(xy, link, dom, n, x, y)
+        qq = _dom_q(xy, link, dom, n, x, y, best)
         if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a,
                                       b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
             best = qq
@@ -315,6 +321,8 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             break
     step = 0.1 * min(tv - ta, tb - tv)
     for _ in range(iters):
+        if best >= target_q:
+            break
         improved = False
         c0 = bt
         for sgn in (1.0, -1.0):
@@ -322,7 +330,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             if not (ta < tt < tb):
                 continue
             x, y = point(ckind, cdata, coff, c, tt)
-            qq = _dom_q(xy, link, dom, n, x, y)
+            qq = _dom_q(xy, link, dom, n, x, y, best)
             if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x,
                                           y, a, b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
                 best = qq
@@ -441,19 +449,21 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
         for f in (1.0, 0.5, 0.25):  # the Laplacian point of the link, and steps toward it
             x = ox + f * (sx - ox)
             y = oy + f * (sy - oy)
-            q = _star_q(xy, link, n, x, y)
+            q = _star_q(xy, link, n, x, y, best)
             if q > best and _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
                 best = q
                 bx, by = x, y
                 break
         step = 0.05 * ell / n  # compass search from the best so far
         for _ in range(iters):
+            if best >= target_q:
+                break  # good enough: leave the rest of the budget to the others
             improved = False
             cx, cy = bx, by
             for k in range(8):
                 x = cx + step * _DIRS[k, 0]
                 y = cy + step * _DIRS[k, 1]
-                q = _star_q(xy, link, n, x, y)
+                q = _star_q(xy, link, n, x, y, best)
                 if q > best and _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
                     best = q
                     bx, by = x, y
