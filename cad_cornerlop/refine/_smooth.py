@@ -358,11 +358,31 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
 
 
 @njit(cache=True)
-def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, n_in, nv,
+def candidates(xy, tri, treg, n_in, nv, target_q):
+    """The points that may move: the corners (not input points) of the triangles in the domain
+    whose smallest angle is below the target. Moves only raise the angles of the mover's star
+    and flips only raise angles, so no point outside this set needs a sweep later."""
+    todo = np.zeros(nv, np.bool_)
+    for t in range(len(tri)):
+        a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+        if a < 0 or b < 0 or c < 0 or treg[t] < 0 or a >= nv or b >= nv or c >= nv:
+            continue
+        if _q(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) < target_q:
+            todo[a] = True
+            todo[b] = True
+            todo[c] = True
+    todo[:n_in] = False
+    return np.flatnonzero(todo)
+
+
+@njit(cache=True)
+def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, todo, keep,
                  sin2_kappa, target_q, iters, slide, sc, sta, stb, ckind, coff, cdata, cmaxlen2,
                  nc_real):
-    """One Gauss-Seidel sweep over the free points (and, with ``slide``, the points inside a
-    curve, which move along it); returns how many moved, as ``-moved - 1``
+    """One Gauss-Seidel sweep over the points ``todo`` (from :func:`candidates`): free points,
+    and with ``slide`` points inside a curve, which move along it. The points that moved go to
+    ``keep[:moved]`` (the next sweep's list: the others are at the target or stuck); returns
+    how many moved, as ``-moved - 1``
     if a flip cascade outgrew its stack (then :func:`repair_all` must run before anything
     else uses the triangulation)."""
     link = np.empty(64, np.int64)
@@ -373,25 +393,15 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
     overflow = False
     moved = 0
     dom = np.zeros(64, np.bool_)
-    # only the corners of the triangles below the target can move
-    todo = np.zeros(nv, np.bool_)
-    for t in range(len(tri)):
-        a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
-        if a < 0 or b < 0 or c < 0 or treg[t] < 0 or a >= nv or b >= nv or c >= nv:
-            continue
-        if _q(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) < target_q:
-            todo[a] = True
-            todo[b] = True
-            todo[c] = True
-    for v in range(n_in, nv):
-        if not todo[v]:
-            continue
+    for iv in range(len(todo)):
+        v = todo[iv]
         if vinc[v] >= 0:
             if slide:
                 res = _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
                                 bd2, balls, ckind, coff, cdata, cmaxlen2, nc_real, v,
                                 sin2_kappa, target_q, iters, link, star, outer, dom, amax, stack)
                 if res != 0:
+                    keep[moved] = v
                     moved += 1
                 if res < 0:
                     overflow = True
@@ -473,6 +483,7 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
         if best > cur:
             xy[v, 0] = bx
             xy[v, 1] = by
+            keep[moved] = v
             moved += 1
             top = 0
             for i in range(n):  # spokes and link edges of the old star

@@ -17,7 +17,7 @@ from ..mesh import Mesh
 from ..options import Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
-from ._smooth import repair_all, smooth_sweep
+from ._smooth import candidates, repair_all, smooth_sweep
 
 _SQRT3_4 = math.sqrt(3.0) / 4.0
 
@@ -83,16 +83,21 @@ def _smooth(st, opts, acute):
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
     target = math.sin(math.radians(max(SMOOTH_TARGET, opts.min_angle))) ** 2
-    for _ in range(int(opts.smooth)):
+    todo = candidates(st.xy, st.tri, st.treg, n_in, nv, target)
+    keep = np.empty_like(todo)
+    for k in range(int(opts.smooth)):
         moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
-                             st.treg, st.tmax, st.bd2, balls, n_in, nv, sin2k, target, 6,
+                             st.treg, st.tmax, st.bd2, balls, todo, keep, sin2k, target, 6,
                              True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata,
                              st.cmaxlen2, int(st.cnt[S.NC_REAL]))
         if moved < 0:
             repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
                        int(st.cnt[S.NT]))
+            moved = -moved - 1
         if moved == 0:
             break
+        if k >= 1:  # after two full sweeps, only the points still moving
+            todo = keep[:moved].copy()
 
 
 def _with_arc_records(curves, acute, deg):
