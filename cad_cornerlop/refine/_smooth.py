@@ -50,25 +50,52 @@ def _q(ax, ay, bx, by, cx, cy):
     return cross * cross / (la * lb)
 
 
-@njit(cache=True)
-def _star_q(xy, link, n, x, y, floor=-2.0):
-    """Smallest sin^2-angle of the star of a point at (x, y) with link ``link[:n + 1]``; stops
-    early (returning a value <= ``floor``) once a triangle is no better than ``floor``."""
+@njit(cache=True, inline="always")
+def _star_q(xy, link, dom, n, x, y, floor=-2.0):
+    """Smallest sin^2-angle of the star of a point at (x, y) (triangles (v, link[i],
+    link[i + 1]), ``link[n] = link[0]``) over the triangles with ``dom[i]``; stops early
+    (returning a value <= ``floor``) once a triangle is no better than ``floor``."""
     m = 2.0
     for i in range(n):
-        a = link[i]
-        b = link[i + 1]
-        q = _q(x, y, xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1])
-        if q < m:
-            m = q
-            if m <= floor:
-                return m
+        if dom[i]:
+            q = _q(x, y, xy[link[i], 0], xy[link[i], 1], xy[link[i + 1], 0], xy[link[i + 1], 1])
+            if q < m:
+                m = q
+                if m <= floor:
+                    return m
     return m
+
+
+@njit(cache=True, inline="always")
+def _in_ball(xy, balls, bd2, x, y, factor):
+    """Whether (x, y) lies within ``sqrt(factor)`` times the radius of a protective ball."""
+    for k in range(len(balls)):
+        p = balls[k]
+        if (xy[p, 0] - x) ** 2 + (xy[p, 1] - y) ** 2 < factor * bd2[p]:
+            return True
+    return False
+
+
+@njit(cache=True, inline="always")
+def _encroaches_at(xy, vinc, inext, sa, sb, w, x, y, skip1, skip2):
+    """Whether (x, y) lies in the closed diametral disk of a subcurve at vertex w (other than
+    subcurves ``skip1``, ``skip2``)."""
+    r = vinc[w]
+    while r >= 0:
+        s = r >> 1
+        if s != skip1 and s != skip2 and indiametral(
+                xy[sa[s], 0], xy[sa[s], 1], xy[sb[s], 0], xy[sb[s], 1], x, y) <= 0.0:
+            return True
+        r = inext[r]
+    return False
 
 
 @njit(cache=True)
 def _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
-    """Exact checks of a candidate position (see the module docstring)."""
+    """Exact checks of a candidate position (see the module docstring).
+
+    The hottest check of the smoothing: its loops are written out here (the same tests through
+    :func:`_encroaches_at` / :func:`_in_ball` made the first sweep ~60% slower)."""
     for i in range(n):
         o = outer[i]  # flips may make the vertex across a link edge a neighbour
         if o >= 0:
@@ -216,32 +243,59 @@ def _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a, b,
                 return False
             if w != b and indiametral(x, y, bx, by, xy[w, 0], xy[w, 1]) <= 0.0:
                 return False
-            r = vinc[w]
-            while r >= 0:
-                s = r >> 1
-                if s != s_in and s != s_out and indiametral(
-                        xy[sa[s], 0], xy[sa[s], 1], xy[sb[s], 0], xy[sb[s], 1], x, y) <= 0.0:
-                    return False
-                r = inext[r]
-    for k in range(len(balls)):
-        p = balls[k]
-        if (xy[p, 0] - x) ** 2 + (xy[p, 1] - y) ** 2 < bd2[p]:
-            return False
-    return True
+            if _encroaches_at(xy, vinc, inext, sa, sb, w, x, y, s_in, s_out):
+                return False
+    return not _in_ball(xy, balls, bd2, x, y, 1.0)
 
 
 @njit(cache=True)
-def _dom_q(xy, link, dom, n, x, y, floor=-2.0):
-    """_star_q over the star's triangles inside the domain."""
-    m = 2.0
+def _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, inside_only):
+    """The star of v, counter-clockwise: triangles ``star[i] = (v, link[i], link[i + 1])``,
+    ``link[n] = link[0]`` (``-1``, the ghost vertex, when v is on the convex hull), ``dom[i]``
+    for the real triangles inside the domain, ``outer[i]`` the vertex across the link edge
+    (-1 for a ghost triangle), ``amax[i]`` the area bound. Returns n, or 0 for a star that
+    cannot be walked (or, with ``inside_only``, that has a triangle outside the domain)."""
+    t0 = vtri[v]
+    t = t0
+    n = 0
+    for _ in range(64):
+        j = vindex(tri, t, v)
+        if j < 0 or n >= 62:
+            return 0
+        p = tri[t, (j + 1) % 3]
+        q = tri[t, (j + 2) % 3]
+        link[n] = p
+        star[n] = t
+        amax[n] = tmax[t]
+        dom[n] = treg[t] >= 0 and p >= 0 and q >= 0
+        if inside_only and not dom[n]:
+            return 0
+        outer[n] = -1
+        if p >= 0 and q >= 0:
+            u = nbr[t, j]
+            k = _other(tri, u, p, q)
+            outer[n] = tri[u, k] if k >= 0 else -1
+        n += 1
+        t = nbr[t, (j + 1) % 3]  # across the spoke v-b: the next triangle counter-clockwise
+        if t == t0:
+            break
+    if t != t0 or n < 3:
+        return 0
+    link[n] = link[0]
+    return n
+
+
+@njit(cache=True)
+def _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v):
+    """Lawson flips from the spokes and link edges of v's old star (see :func:`_repair`)."""
+    top = 0
     for i in range(n):
-        if dom[i]:
-            q = _q(x, y, xy[link[i], 0], xy[link[i], 1], xy[link[i + 1], 0], xy[link[i + 1], 1])
-            if q < m:
-                m = q
-                if m <= floor:
-                    return m
-    return m
+        t = star[i]
+        j = vindex(tri, t, v)
+        stack[2 * top], stack[2 * top + 1] = t, j  # link edge, opposite v
+        stack[2 * top + 2], stack[2 * top + 3] = t, (j + 1) % 3  # spoke v-b
+        top += 2
+    return _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top)
 
 
 @njit(cache=True)
@@ -265,31 +319,9 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
         return 0
     a = sa[s_in]
     b = sb[s_out]
-    t0 = vtri[v]
-    t = t0
-    n = 0
-    for _ in range(64):
-        j = vindex(tri, t, v)
-        if j < 0 or n >= 62:
-            return 0
-        p = tri[t, (j + 1) % 3]
-        q = tri[t, (j + 2) % 3]
-        link[n] = p  # -1 (the ghost vertex) when v is on the convex hull
-        star[n] = t
-        amax[n] = tmax[t]
-        dom[n] = treg[t] >= 0 and p >= 0 and q >= 0
-        outer[n] = -1
-        if p >= 0 and q >= 0:
-            u = nbr[t, j]
-            k = _other(tri, u, p, q)
-            outer[n] = tri[u, k] if k >= 0 else -1
-        n += 1
-        t = nbr[t, (j + 1) % 3]
-        if t == t0:
-            break
-    if t != t0 or n < 3:
+    n = _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, False)
+    if n == 0:
         return 0
-    link[n] = link[0]
     hp = -1  # on the hull: the hull neighbours, before and after the ghost vertex (CCW)
     hq = -1
     for i in range(n):
@@ -297,13 +329,9 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             hp = link[i - 1] if i > 0 else link[n - 1]
             hq = link[i + 1]
     ox, oy = xy[v, 0], xy[v, 1]
-    cur = _dom_q(xy, link, dom, n, ox, oy)
-    if cur >= target_q or cur < sin2_kappa:
+    cur = _star_q(xy, link, dom, n, ox, oy)
+    if cur >= target_q or cur < sin2_kappa or _in_ball(xy, balls, bd2, ox, oy, 9.0):
         return 0
-    for k in range(len(balls)):
-        p = balls[k]
-        if (xy[p, 0] - ox) ** 2 + (xy[p, 1] - oy) ** 2 < 9.0 * bd2[p]:
-            return 0
     ta = sta[s_in]
     tv = stb[s_in]
     tb = stb[s_out]
@@ -313,7 +341,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     for f in (1.0, 0.5, 0.25):  # toward the parameter midpoint, then a compass search
         tt = tv + f * (tm - tv)
         x, y = point(ckind, cdata, coff, c, tt)
-        qq = _dom_q(xy, link, dom, n, x, y, best)
+        qq = _star_q(xy, link, dom, n, x, y, best)
         if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y, a,
                                       b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
             best = qq
@@ -330,7 +358,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
             if not (ta < tt < tb):
                 continue
             x, y = point(ckind, cdata, coff, c, tt)
-            qq = _dom_q(xy, link, dom, n, x, y, best)
+            qq = _star_q(xy, link, dom, n, x, y, best)
             if qq > best and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x,
                                           y, a, b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
                 best = qq
@@ -345,14 +373,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     xy[v, 1] = y
     stb[s_in] = bt
     sta[s_out] = bt
-    top = 0
-    for i in range(n):
-        t = star[i]
-        j = vindex(tri, t, v)
-        stack[2 * top], stack[2 * top + 1] = t, j
-        stack[2 * top + 2], stack[2 * top + 3] = t, (j + 1) % 3
-        top += 2
-    if _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top) < 0:
+    if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v) < 0:
         return -1  # moved, but the flips outgrew the stack
     return 1
 
@@ -406,44 +427,14 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
                 if res < 0:
                     overflow = True
             continue  # on a curve
-        # the star, counter-clockwise: triangles (v, link[i], link[i + 1]), link[n] = link[0]
-        t0 = vtri[v]
-        t = t0
-        n = 0
-        ok = True
-        for _ in range(64):
-            j = vindex(tri, t, v)
-            if j < 0 or n >= 62:
-                ok = False
-                break
-            a = tri[t, (j + 1) % 3]
-            b = tri[t, (j + 2) % 3]
-            if a < 0 or b < 0 or treg[t] < 0:
-                ok = False  # a hull or outside star: leave the point where it is
-                break
-            link[n] = a
-            star[n] = t
-            amax[n] = tmax[t]
-            u = nbr[t, j]
-            k = _other(tri, u, a, b)
-            outer[n] = tri[u, k] if k >= 0 else -1
-            n += 1
-            t = nbr[t, (j + 1) % 3]  # across the spoke v-b: the next triangle counter-clockwise
-            if t == t0:
-                break
-        if not ok or t != t0 or n < 3:
-            continue
-        link[n] = link[0]
+        n = _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, True)
+        if n == 0:
+            continue  # a hull or outside star: leave the point where it is
         ox, oy = xy[v, 0], xy[v, 1]
-        cur = _star_q(xy, link, n, ox, oy)
+        cur = _star_q(xy, link, dom, n, ox, oy)
         if cur >= target_q or cur < sin2_kappa:
             continue  # good enough, or a triangle of Lemma 6(2) next to a ball
-        near_ball = False
-        for k in range(len(balls)):
-            p = balls[k]
-            if (xy[p, 0] - ox) ** 2 + (xy[p, 1] - oy) ** 2 < 9.0 * bd2[p]:
-                near_ball = True
-        if near_ball:
+        if _in_ball(xy, balls, bd2, ox, oy, 9.0):
             continue
         best = cur
         bx, by = ox, oy
@@ -459,7 +450,7 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
         for f in (1.0, 0.5, 0.25):  # the Laplacian point of the link, and steps toward it
             x = ox + f * (sx - ox)
             y = oy + f * (sy - oy)
-            q = _star_q(xy, link, n, x, y, best)
+            q = _star_q(xy, link, dom, n, x, y, best)
             if q > best and _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
                 best = q
                 bx, by = x, y
@@ -473,7 +464,7 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
             for k in range(8):
                 x = cx + step * _DIRS[k, 0]
                 y = cy + step * _DIRS[k, 1]
-                q = _star_q(xy, link, n, x, y, best)
+                q = _star_q(xy, link, dom, n, x, y, best)
                 if q > best and _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
                     best = q
                     bx, by = x, y
@@ -485,13 +476,6 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
             xy[v, 1] = by
             keep[moved] = v
             moved += 1
-            top = 0
-            for i in range(n):  # spokes and link edges of the old star
-                t = star[i]
-                j = vindex(tri, t, v)
-                stack[2 * top], stack[2 * top + 1] = t, j  # link edge, opposite v
-                stack[2 * top + 2], stack[2 * top + 3] = t, (j + 1) % 3  # spoke v-b
-                top += 2
-            if _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top) < 0:
+            if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v) < 0:
                 overflow = True
     return -moved - 1 if overflow else moved
