@@ -14,6 +14,7 @@ from hypothesis import given, settings, strategies as st
 
 import cad_cornerlop as cl
 from cad_cornerlop import Options, PRCC
+from cad_cornerlop.bench.refine import max_angle_near_balls
 from cad_cornerlop.curves import CircleArc, Line
 from cad_cornerlop.refine.driver import refine
 
@@ -350,19 +351,6 @@ def test_lop_angle_lops_only_the_corners_below_it(kappa):
     assert m60.n_points < m90.n_points
 
 
-def _largest_angle_near_balls(m):
-    p = m.points[m.triangles]
-    near = np.zeros(len(p), bool)
-    for q, r in zip(m.lopped, m.ball_radius):
-        near |= np.linalg.norm(p - m.points[q], axis=2).max(1) <= 2.0 * r * (1 + 1e-9)
-    ang = []
-    for i in range(3):
-        u, w = p[:, (i + 1) % 3] - p[:, i], p[:, (i + 2) % 3] - p[:, i]
-        ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0]),
-                                         (u * w).sum(1))))
-    return np.max(ang, axis=0)[near].max()
-
-
 def test_ball_arcs_cut_the_large_angles_at_a_zero_angle_tangency():
     """Section 6's fix on the paper's Figure 4 input (five curves tangent at one point): the
     largest angle near the lopped tangency drops (159 deg without arcs, 136 with, measured)."""
@@ -373,7 +361,7 @@ def test_ball_arcs_cut_the_large_angles_at_a_zero_angle_tangency():
     arcs = refine(prcc, Options(tau=0.5, ball_arcs=True))
     assert arcs.stats["ball_arc_points"] > 0 and plain.stats["ball_arc_points"] == 0
     assert len(arcs.quality().unexplained) == 0
-    assert _largest_angle_near_balls(arcs) < 150.0 < _largest_angle_near_balls(plain)
+    assert max_angle_near_balls(arcs) < 150.0 < max_angle_near_balls(plain)
     # the arcs are not input curves: every mesh edge lies on a curve of the PRCC
     assert set(np.unique(arcs.edge_curve)) <= set(range(len(prcc.curves)))
 

@@ -132,11 +132,13 @@ def bench_arcs(repeat):
     for name, prcc in cases.items():
         m0 = refine(prcc, Options())
         m1 = refine(prcc, Options(ball_arcs=True))
-        print(f"{name:20s} {m0.n_points:7d} {m1.n_points:9d} {_max_angle_near_balls(m0):9.2f} "
-              f"{_max_angle_near_balls(m1):9.2f}")
+        print(f"{name:20s} {m0.n_points:7d} {m1.n_points:9d} {max_angle_near_balls(m0):9.2f} "
+              f"{max_angle_near_balls(m1):9.2f}")
 
 
-def _max_angle_near_balls(m):
+def max_angle_near_balls(m):
+    """Largest angle (degrees) of the triangles lying within 2 d(p) of a lopped point p (nan if
+    there are none): where Section 6's arcs are meant to help."""
     p = m.points[m.triangles]
     near = np.zeros(len(p), bool)
     for q, r in zip(m.lopped, m.ball_radius):
