@@ -183,10 +183,11 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
     The boundary of a cavity with ``k`` triangles has ``k + 2`` edges; the new triangle on boundary
     edge ``a -> b`` is ``(a, b, v)`` (``v`` at index 2), in the ``k`` cavity slots and then slots
     ``nt`` and ``nt + 1``. Returns ``(nt + 2, k + 2)`` with the new ids in ``newt[:k + 2]``, or
-    ``(nt, -1)`` and no change if ``newt`` or ``tri`` is too short or the cavity is not a disc.
+    ``(nt, -1)`` and no change if ``newt`` (``4 (k + 2)`` entries: the rest is scratch) or
+    ``tri`` is too short or the cavity is not a disc.
     """
     knew = k + 2
-    if k < 1 or newt.shape[0] < knew or nt + 2 > tri.shape[0]:
+    if k < 1 or newt.shape[0] < 4 * knew or nt + 2 > tri.shape[0]:
         return nt, -1
     t0 = -1
     i0 = -1
@@ -202,7 +203,9 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
     if t0 < 0:
         return nt, -1
     # Walk the boundary counter-clockwise: after edge a -> b, turn around b inside the cavity.
-    bnd = np.empty((knew, 3), dtype=np.int64)  # start vertex, outside triangle, its edge index
+    # the boundary, in newt[knew:4 knew] (no allocation per insertion): start vertex, outside
+    # triangle, its edge index
+    o = knew
     t = t0
     i = i0
     cnt = 0
@@ -212,9 +215,9 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
         a = tri[t, (i + 1) % 3]
         b = tri[t, (i + 2) % 3]
         n = nbr[t, i]
-        bnd[cnt, 0] = a
-        bnd[cnt, 1] = n
-        bnd[cnt, 2] = edge_index(tri, n, a, b)
+        newt[o + 3 * cnt] = a
+        newt[o + 3 * cnt + 1] = n
+        newt[o + 3 * cnt + 2] = edge_index(tri, n, a, b)
         cnt += 1
         i = (i + 1) % 3  # the edge of t that starts at b
         turns = 0
@@ -232,14 +235,15 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
         newt[j] = cav[j] if j < k else nt + (j - k)
     for j in range(knew):
         s = newt[j]
-        a = bnd[j, 0]
+        a = newt[o + 3 * j]
+        n = newt[o + 3 * j + 1]
         tri[s, 0] = a
-        tri[s, 1] = bnd[(j + 1) % knew, 0]
+        tri[s, 1] = newt[o + 3 * ((j + 1) % knew)]
         tri[s, 2] = v
         nbr[s, 0] = newt[(j + 1) % knew]
         nbr[s, 1] = newt[(j - 1) % knew]
-        nbr[s, 2] = bnd[j, 1]
-        nbr[bnd[j, 1], bnd[j, 2]] = s
+        nbr[s, 2] = n
+        nbr[n, newt[o + 3 * j + 2]] = s
         if a >= 0:
             vtri[a] = s
     vtri[v] = newt[0]

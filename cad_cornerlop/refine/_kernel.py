@@ -682,6 +682,20 @@ def requeue_all(st):
 
 
 @njit(cache=True)
+def requeue_some(st, ts):
+    """Queue every live subcurve and the bad triangles among slots ``ts`` (the ones smoothing
+    rewrote); returns how many triangles are queued."""
+    for s in range(st.cnt[S.NS]):
+        if st.sc[s] >= 0:
+            push_sub(st, s)
+    for t in ts:
+        bk = tri_bucket(st, t)
+        if bk >= 0:
+            push_tri(st, t, bk)
+    return st.cnt[S.QT_LEN]
+
+
+@njit(cache=True)
 def requeue_bad(st):
     """Queue every bad triangle in the domain; returns how many are queued."""
     for t in range(st.cnt[S.NT]):

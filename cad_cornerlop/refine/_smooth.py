@@ -136,9 +136,10 @@ def _other(tri, u, a, b):
 
 
 @njit(cache=True)
-def _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top):
+def _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top, tmask):
     """Lawson flips until no edge on the stack (pairs triangle, index) fails the in-circle test.
-    Subcurve edges and edges next to a ghost triangle are not flipped. Returns the flips."""
+    Subcurve edges and edges next to a ghost triangle are not flipped; the slots a flip rewrites
+    are set in ``tmask``. Returns the flips."""
     flips = 0
     while top > 0:
         top -= 1
@@ -182,6 +183,8 @@ def _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top):
         m = min(tmax[t], tmax[u])
         tmax[t] = m
         tmax[u] = m
+        tmask[t] = True
+        tmask[u] = True
         flips += 1
         if 2 * top + 8 > len(stack):
             return -1  # the caller falls back to a pass over every edge
@@ -194,7 +197,7 @@ def _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top):
 
 
 @njit(cache=True)
-def repair_all(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, nt):
+def repair_all(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, nt, tmask):
     """Lawson flips over every edge, pass after pass, until a pass flips nothing."""
     stack = np.empty(2 * 4 * 65536, np.int64)
     for _ in range(1 << 20):
@@ -205,7 +208,7 @@ def repair_all(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, nt):
                 for i in range(3):
                     stack[2 * top], stack[2 * top + 1] = t, i
                     top += 1
-            f = _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top)
+            f = _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top, tmask)
             flips += abs(f)
         if flips == 0:
             return
@@ -286,22 +289,24 @@ def _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, in
 
 
 @njit(cache=True)
-def _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v):
-    """Lawson flips from the spokes and link edges of v's old star (see :func:`_repair`)."""
+def _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v, tmask):
+    """Lawson flips from the spokes and link edges of v's old star (see :func:`_repair`); the
+    star's slots and the flipped ones are set in ``tmask``."""
     top = 0
     for i in range(n):
         t = star[i]
+        tmask[t] = True
         j = vindex(tri, t, v)
         stack[2 * top], stack[2 * top + 1] = t, j  # link edge, opposite v
         stack[2 * top + 2], stack[2 * top + 3] = t, (j + 1) % 3  # spoke v-b
         top += 2
-    return _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top)
+    return _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top, tmask)
 
 
 @njit(cache=True)
 def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd2, balls, ckind,
            coff, cdata, cmaxlen2, nc_real, v, sin2_kappa, target_q, iters, link, star, outer, dom,
-           amax, stack):
+           amax, stack, tmask):
     """Move curve point v along its curve, between its neighbours on it: 1 if it moved, -1 if
     it moved and the flips outgrew their stack (:func:`repair_all` must follow), else 0."""
     r1 = vinc[v]
@@ -373,7 +378,7 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     xy[v, 1] = y
     stb[s_in] = bt
     sta[s_out] = bt
-    if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v) < 0:
+    if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v, tmask) < 0:
         return -1  # moved, but the flips outgrew the stack
     return 1
 
@@ -399,10 +404,11 @@ def candidates(xy, tri, treg, n_in, nv, target_q):
 @njit(cache=True)
 def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, todo, keep,
                  sin2_kappa, target_q, iters, slide, sc, sta, stb, ckind, coff, cdata, cmaxlen2,
-                 nc_real):
+                 nc_real, tmask):
     """One Gauss-Seidel sweep over the points ``todo`` (from :func:`candidates`): free points,
     and with ``slide`` points inside a curve, which move along it. The points that moved go to
-    ``keep[:moved]`` (the next sweep's list: the others are at the target or stuck); returns
+    ``keep[:moved]`` (the next sweep's list: the others are at the target or stuck), every
+    triangle slot a move or a flip rewrote is set in ``tmask``; returns
     how many moved, as ``-moved - 1``
     if a flip cascade outgrew its stack (then :func:`repair_all` must run before anything
     else uses the triangulation)."""
@@ -420,7 +426,8 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
             if slide:
                 res = _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
                                 bd2, balls, ckind, coff, cdata, cmaxlen2, nc_real, v,
-                                sin2_kappa, target_q, iters, link, star, outer, dom, amax, stack)
+                                sin2_kappa, target_q, iters, link, star, outer, dom, amax, stack,
+                                tmask)
                 if res != 0:
                     keep[moved] = v
                     moved += 1
@@ -476,6 +483,6 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
             xy[v, 1] = by
             keep[moved] = v
             moved += 1
-            if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v) < 0:
+            if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v, tmask) < 0:
                 overflow = True
     return -moved - 1 if overflow else moved

@@ -122,7 +122,8 @@ _SUBCURVE = ("sa", "sb", "sc", "sta", "stb", "sq", "qs")
 def _grown(a: np.ndarray, cap: int, fill) -> np.ndarray:
     out = np.empty((cap,) + a.shape[1:], a.dtype)
     out[: len(a)] = a
-    out[len(a):] = fill
+    if fill is not None:
+        out[len(a):] = fill
     return out
 
 
@@ -148,13 +149,13 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         tmax=np.full(cap_t, np.inf),
         tq=np.zeros(cap_t, i8),
         mark=np.zeros(cap_t, i8),
-        cav=np.zeros(cap_t, i8),
-        newt=np.zeros(cap_t, i8),
-        qe=np.full(2 * cap_t, -1, i8),
-        qn=np.full(2 * cap_t, -1, i8),
-        qeb=np.full(2 * cap_t, -1, i8),
+        cav=np.empty(cap_t, i8),  # scratch
+        newt=np.empty(cap_t, i8),  # scratch
+        qe=np.empty(2 * cap_t, i8),  # read below cnt[QT_BUMP] only
+        qn=np.empty(2 * cap_t, i8),  # read below cnt[QT_BUMP] only
+        qeb=np.empty(2 * cap_t, i8),  # read below cnt[QT_BUMP] only
         qhead=np.full(N_BUCKET, -1, i8),
-        dirty=np.zeros(cap_t, i8),
+        dirty=np.empty(cap_t, i8),  # scratch
         sa=np.full(cap_s, -1, i8),
         sb=np.full(cap_s, -1, i8),
         sc=np.full(cap_s, -1, i8),
@@ -192,7 +193,7 @@ def grow(st: State) -> State:
     cap_s = 2 * len(st.sa)
     d = st._asdict()
     fills = {"vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
-             "sa": -1, "sb": -1, "sc": -1}
+             "sa": -1, "sb": -1, "sc": -1, "cav": None, "newt": None, "dirty": None}
     for k in _VERTEX:
         d[k] = _grown(d[k], cap_v, fills.get(k, 0))
     for k in _TRIANGLE:
@@ -200,7 +201,6 @@ def grow(st: State) -> State:
     for k in _SUBCURVE:
         d[k] = _grown(d[k], cap_s, fills.get(k, 0))
     d["inext"] = _grown(st.inext, 2 * cap_s, -1)
-    d["qe"] = _grown(st.qe, 2 * cap_t, -1)
-    d["qn"] = _grown(st.qn, 2 * cap_t, -1)
-    d["qeb"] = _grown(st.qeb, 2 * cap_t, -1)
+    for k in ("qe", "qn", "qeb"):  # entries past cnt[QT_BUMP] are never read
+        d[k] = _grown(d[k], 2 * cap_t, None)
     return State(**d)

@@ -52,13 +52,25 @@ def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
     return ml * ml
 
 
-def _rounds(st, status, opts, regmax, margin, work, progress, est):
+def _counts(st):
+    return int(st.cnt[S.N_BALL_SPLIT]), int(st.cnt[S.QT_DROP])
+
+
+def _rounds(st, status, opts, regmax, margin, work, progress, est, before):
     """Re-queue every bad triangle once more (a ball that shrank after a triangle was skipped
-    for lying in it frees that triangle), with the size function checked exactly at the
-    centroids (the kernel interpolated it on a grid); stop when a round adds no point."""
+    for lying in it frees that triangle; a push dropped for want of a queue entry), with the
+    size function checked exactly at the centroids (the kernel interpolated it on a grid);
+    stop when a round adds no point. ``before``: :func:`_counts` before the last run; a round
+    that none of those reasons calls for is not made (it would scan every triangle for
+    nothing)."""
     for _ in range(_MAX_ROUNDS):
         if status != K.DONE:
             break
+        balls, drops = _counts(st)
+        freed = balls > before[0] and int(st.cnt[S.N_SKIP_BALL]) > 0
+        if opts.size is None and not freed and drops == before[1]:
+            break
+        before = (balls, drops)
         nv0 = int(st.cnt[S.NV])
         if opts.size is not None:
             _apply_size(st, opts.size, regmax)
@@ -78,7 +90,11 @@ SMOOTH_TARGET = 38.0
 
 
 def _smooth(st, opts, acute):
-    """``opts.smooth`` sweeps of :func:`_smooth.smooth_sweep` over the free points."""
+    """``opts.smooth`` sweeps of :func:`_smooth.smooth_sweep` over the free points. Returns the
+    triangle slots the sweeps rewrote (moved stars and flips), or None if a flip cascade fell
+    back to :func:`_smooth.repair_all` (any slot may have changed)."""
+    tmask = np.zeros(len(st.tri), np.bool_)
+    full = False
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
@@ -89,15 +105,17 @@ def _smooth(st, opts, acute):
         moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
                              st.treg, st.tmax, st.bd2, balls, todo, keep, sin2k, target, 6,
                              True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata,
-                             st.cmaxlen2, int(st.cnt[S.NC_REAL]))
+                             st.cmaxlen2, int(st.cnt[S.NC_REAL]), tmask)
         if moved < 0:
             repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
-                       int(st.cnt[S.NT]))
+                       int(st.cnt[S.NT]), tmask)
+            full = True
             moved = -moved - 1
         if moved == 0:
             break
         if k >= 1:  # after two full sweeps, only the points still moving
             todo = keep[:moved].copy()
+    return None if full else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
 
 
 def _with_arc_records(curves, acute, deg):
@@ -253,19 +271,24 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
                        np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc]),
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
+        before = _counts(st)
         st, status = _run(st, margin, work, progress, est)
-        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est)
+        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, before)
         for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
             nv0 = int(st.cnt[S.NV])
-            _smooth(st, opts, acute)
+            touched = _smooth(st, opts, acute)
             # whatever a move spoiled (a subcurve it encroached, a triangle below kappa, an area
             # bound broken by a flip) goes back through rules 11-13; smooth again if they added
-            # points
-            K.requeue_all(st)
+            # points. Only the rewritten triangles can have changed.
+            if touched is None:
+                K.requeue_all(st)
+            else:
+                K.requeue_some(st, touched)
+            before = _counts(st)
             st, status = _run(st, margin, work, progress, est)
-            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est)
+            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, before)
             if int(st.cnt[S.NV]) == nv0:
                 break
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
