@@ -52,6 +52,8 @@ def mesh(
     max_points: int | None = None,
     split: str = "bisector",
     offcenters: bool = True,
+    offcenter_angle: float | None = None,
+    steiner: str = "offcenter",
     lop_angle: float = 90.0,
     ball_arcs: bool = False,
     smooth: int = 0,
@@ -81,6 +83,12 @@ def mesh(
         Subcurve split point: perpendicular bisector of the chord, or Section 6's angle bisector.
     offcenters : bool
         Off-centres instead of circumcentres for bad triangles (fewer points).
+    offcenter_angle : float, optional
+        The angle the off-centre's new triangle aims at (default ``min_angle``); larger values
+        (42 with ``min_angle=34``) give better triangles for ``smooth`` to finish.
+    steiner : {"offcenter", "optimal"}
+        "optimal": a locally optimal point on the shortest edge's bisector where one makes
+        every new triangle meet kappa, else the off-centre (see :class:`Options`).
     lop_angle : float
         Lop corners whose curves meet below this angle (degrees). 90 is Algorithm 1 (every
         acute corner); 60 gives fewer points, with the proof only for straight segments
@@ -121,6 +129,8 @@ def mesh(
         max_points=max_points,
         split=split,
         offcenters=offcenters,
+        offcenter_angle=None if offcenter_angle is None else float(offcenter_angle),
+        steiner=steiner,
         lop_angle=float(lop_angle),
         ball_arcs=bool(ball_arcs),
         smooth=smooth,

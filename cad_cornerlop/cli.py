@@ -71,6 +71,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="lop corners below this angle (default 90: every acute corner, as the paper)")
     m.add_argument("--smooth", type=int, default=0, metavar="N",
                    help="sweeps of angle smoothing after the refinement (0: none)")
+    m.add_argument("--offcenter-angle", type=float, metavar="DEG",
+                   help="angle the off-centres aim at (default: the min angle); 42 with "
+                        "--min-angle 34 --smooth 6 gives ~38 deg minimum on uniform meshes")
+    m.add_argument("--steiner", choices=("offcenter", "optimal"), default="offcenter",
+                   help="rule-13 point: off-centre, or the locally optimal bisector point")
     m.add_argument("--ball-arcs", action="store_true",
                    help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
     m.add_argument("--max-points", type=int, metavar="N", help="point cap")
@@ -218,6 +223,7 @@ def summary(m, seconds) -> str:
 def _mesh_options(args):
     opts = dict(min_angle=args.min_angle, max_area=args.max_area, beta=args.beta, tau=args.tau,
                 lop_angle=args.lop_angle, ball_arcs=args.ball_arcs, smooth=args.smooth,
+                offcenter_angle=args.offcenter_angle, steiner=args.steiner,
                 max_points=args.max_points)
     if args.size is not None:
         h = float(args.size)

@@ -46,6 +46,20 @@ class Options:
     offcenters : bool
         Insert Ungor's off-centres instead of circumcentres for bad triangles (fewer points; the
         off-centre lies on the circumcentre's side of the shortest edge inside the circumcircle).
+    offcenter_angle : float or None
+        The angle (degrees) the off-centre's new triangle on the shortest edge is built to
+        have; ``None`` (the default) is ``min_angle``: Ungor's off-centre, just good enough,
+        the fewest points. A larger value (42 with ``min_angle=34``, say) puts the off-centre
+        nearer the shortest edge: a few more points, but far fewer triangles just above kappa,
+        which is what :attr:`smooth` then has to lift (about half the work at 38 degrees).
+        Outside the analysis when above ``min_angle``; Lemma 6 is still checked and
+        ``max_points`` guards termination (values near 60 do not terminate).
+    steiner : {"offcenter", "optimal"}
+        The point rule 13 inserts for a bad triangle: the off-centre (or circumcentre, see
+        ``offcenters``), or a locally optimal point: on the bisector of the shortest edge,
+        between the nearest point the analysis admits (at B l from every vertex, B = 1 /
+        (2 sin kappa)) and the circumcentre, the one whose new triangles are best (the farthest
+        whose new triangles all meet kappa).
     lop_angle : float
         Corners where two curves meet at a tangent angle below this many degrees are lopped
         (steps 4-7). 90, the default, is Algorithm 1: every acute corner, and the termination
@@ -71,6 +85,8 @@ class Options:
     max_points: int | None = None
     split: str = "bisector"
     offcenters: bool = True
+    offcenter_angle: float | None = None
+    steiner: str = "offcenter"
     lop_angle: float = 90.0
     ball_arcs: bool = False
     smooth: int = 0
@@ -103,6 +119,10 @@ class Options:
             raise InputError(f"lop_angle must be in (0, 90] degrees, got {self.lop_angle}")
         if self.split not in ("bisector", "angle"):
             raise InputError(f"split must be 'bisector' or 'angle', got {self.split!r}")
+        if self.offcenter_angle is not None and not (0.0 < self.offcenter_angle < 60.0):
+            raise InputError(f"offcenter_angle must be in (0, 60) degrees, got {self.offcenter_angle}")
+        if self.steiner not in ("offcenter", "optimal"):
+            raise InputError(f"steiner must be 'offcenter' or 'optimal', got {self.steiner!r}")
         if self.size is not None and not callable(self.size):
             raise InputError("size must be a callable size(x, y) -> h")
         if self.max_points is not None and self.max_points < 3:

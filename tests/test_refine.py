@@ -430,3 +430,50 @@ def test_bad_smooth_values_are_refused():
         with pytest.raises(ValueError, match="smooth"):
             cl.mesh(shapely.box(0, 0, 1, 1), smooth=bad)
     assert Options(smooth=np.int64(2)).smooth == 2
+
+
+def _share_below(m, deg):
+    """Fraction of triangles with an angle below ``deg``."""
+    a = m.angles()
+    return float((a.min(axis=1) < deg).mean()) if a.ndim == 2 else float((a < deg).mean())
+
+
+def test_offcenters_aimed_higher_leave_fewer_triangles_just_above_kappa():
+    """offcenter_angle=42 at kappa 34: the off-centres sit nearer the shortest edge, so far fewer
+    triangles end between 34 and 38 degrees (what smoothing must lift); kappa and every
+    guarantee hold, and with smoothing the mesh reaches 37 degrees."""
+    plate = shapely.box(0, 0, 2, 1).difference(shapely.Point(0.7, 0.5).buffer(0.25, 64))
+    plain = cl.mesh(plate, min_angle=34, max_area=5e-4)
+    aimed = cl.mesh(plate, min_angle=34, max_area=5e-4, offcenter_angle=42)
+    _assert_no_small_angle(aimed, 34)
+    assert _areas(aimed).max() <= 5e-4
+    assert _share_below(aimed, 38) < 0.75 * _share_below(plain, 38)
+    smooth = cl.mesh(plate, min_angle=34, max_area=5e-4, offcenter_angle=42, smooth=6)
+    assert smooth.angles().min() > 37.0
+
+
+def test_optimal_steiner_points_keep_kappa_and_use_no_more_points():
+    """steiner='optimal' (the bisector point whose new triangles all meet kappa, farthest
+    first): every guarantee holds, and on the square with a 256-gon hole it needs fewer points
+    than the off-centres (measured 500 against 516 at 20.7 deg, 906 against 916 at 30)."""
+    from cad_cornerlop.bench.refine import _ours_prcc, square_with_polygon_hole
+
+    prcc = _ours_prcc(square_with_polygon_hole())
+    for kappa in (cl.PROVEN_MIN_ANGLE, 30.0):
+        off = refine(prcc, Options(min_angle=kappa))
+        opt = refine(prcc, Options(min_angle=kappa, steiner="optimal"))
+        _assert_no_small_angle(opt, kappa)
+        assert opt.n_points <= off.n_points
+    # next to lopped corners and curves too
+    for m in (cl.mesh(shapes.wedge(5.0), steiner="optimal", min_angle=30),
+              cl.mesh(shapes.disk(), steiner="optimal", max_area=0.01)):
+        assert m.verify().ok
+
+
+def test_bad_steiner_options_are_refused():
+    for kw in (dict(offcenter_angle=0.0), dict(offcenter_angle=60.0), dict(offcenter_angle=-5),
+               dict(steiner="circumcentre")):
+        with pytest.raises(ValueError, match=next(iter(kw))):
+            Options(**kw)
+        with pytest.raises(ValueError, match=next(iter(kw))):
+            cl.mesh(shapely.box(0, 0, 1, 1), **kw)

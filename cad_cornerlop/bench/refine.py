@@ -92,29 +92,32 @@ def bench_counts(repeat):
     from ..refine.driver import refine
 
     print("\n== point counts at the same minimum angle (no size limit) ==")
-    print(f"{'input':26s} {'angle':>5s} {'ours':>6s} {'lop60':>6s} {'Tri':>6s} {'Tri-D':>6s} "
+    print(f"{'input':26s} {'angle':>5s} {'ours':>6s} {'lop60':>6s} {'opt':>6s} {'Tri':>6s} {'Tri-D':>6s} "
           f"{'/Tri':>6s} {'/Tri-D':>6s} {'60/Tri':>6s} {'60/D':>6s}  min angle ours/lop60/Tri/Tri-D")
-    logs = {k: [] for k in ("tri", "triD", "tri60", "triD60")}
+    logs = {k: [] for k in ("tri", "triD", "tri60", "triD60", "triO", "triDO")}
     for name, d in _straight_inputs().items():
         prcc = _ours_prcc(d)
         for q in (PROVEN, 30.0):
             m = refine(prcc, Options(min_angle=q))
             m60 = refine(prcc, Options(min_angle=q, lop_angle=60.0))
+            mo = refine(prcc, Options(min_angle=q, steiner="optimal"))
             tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
             r = triangle.triangulate(tin, f"pq{q:.4f}")
             rd = triangle.triangulate(tin, f"pDq{q:.4f}")
             nt, nd = len(r["vertices"]), len(rd["vertices"])
             for k, num, den in (("tri", m.n_points, nt), ("triD", m.n_points, nd),
-                                ("tri60", m60.n_points, nt), ("triD60", m60.n_points, nd)):
+                                ("tri60", m60.n_points, nt), ("triD60", m60.n_points, nd),
+                                ("triO", mo.n_points, nt), ("triDO", mo.n_points, nd)):
                 logs[k].append(math.log(num / den))
-            print(f"{name:26s} {q:5.1f} {m.n_points:6d} {m60.n_points:6d} {nt:6d} {nd:6d} "
+            print(f"{name:26s} {q:5.1f} {m.n_points:6d} {m60.n_points:6d} {mo.n_points:6d} {nt:6d} {nd:6d} "
                   f"{m.n_points / nt:6.3f} {m.n_points / nd:6.3f} {m60.n_points / nt:6.3f} "
                   f"{m60.n_points / nd:6.3f}  {m.angles().min():5.2f}/{m60.angles().min():5.2f}/"
                   f"{_min_angle(r['vertices'], r['triangles']):5.2f}/"
                   f"{_min_angle(rd['vertices'], rd['triangles']):5.2f}")
     g = {k: math.exp(np.mean(v)) for k, v in logs.items()}
     print(f"geometric means: ours/Triangle {g['tri']:.3f}, ours/Triangle -D {g['triD']:.3f}, "
-          f"lop60/Triangle {g['tri60']:.3f}, lop60/Triangle -D {g['triD60']:.3f}")
+          f"lop60/Triangle {g['tri60']:.3f}, lop60/Triangle -D {g['triD60']:.3f}, "
+          f"optimal/Triangle {g['triO']:.3f}, optimal/Triangle -D {g['triDO']:.3f}")
 
 
 def bench_arcs(repeat):
@@ -212,11 +215,11 @@ def bench_gmsh(repeat, n_target=1_000_000):
     a = 2.0 * area / n_target
     t_ours, m = _best(lambda: cl.mesh(sk, max_area=a), repeat)
     t_33, m33 = _best(lambda: cl.mesh(sk, max_area=a, min_angle=33.0), repeat)
-    # quality settings: gmsh's uniform boundary (every curve edge at most h), kappa 34 and
-    # 6 sweeps of smoothing
+    # quality settings: gmsh's uniform boundary (every curve edge at most h), kappa 34,
+    # off-centres aimed at 42 degrees and 6 sweeps of smoothing
     h_q = math.sqrt(4.0 * a / math.sqrt(3.0))
     n_curves = len(cl.to_prcc(sk)[0].curves)
-    t_q, mq = _best(lambda: cl.mesh(sk, max_area=a, min_angle=34.0, smooth=6,
+    t_q, mq = _best(lambda: cl.mesh(sk, max_area=a, min_angle=34.0, offcenter_angle=42.0, smooth=6,
                                     max_edge={c: h_q for c in range(n_curves)}), repeat)
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -248,7 +251,7 @@ def bench_gmsh(repeat, n_target=1_000_000):
     print(f"ours  {t_33:7.3f} s  {m33.n_triangles:9d} triangles  {1e6 * t_33 / m33.n_triangles:6.3f} us/tri  "
           f"min angle {m33.angles().min():.2f}  (min_angle=33)")
     print(f"ours  {t_q:7.3f} s  {mq.n_triangles:9d} triangles  {1e6 * t_q / mq.n_triangles:6.3f} us/tri  "
-          f"min angle {mq.angles().min():.2f}  (min_angle=34, max_edge=h, smooth=6)")
+          f"min angle {mq.angles().min():.2f}  (min_angle=34, offcenter_angle=42, max_edge=h, smooth=6)")
     print(f"gmsh  {t_gmsh:7.3f} s  {len(tri):9d} triangles  {1e6 * t_gmsh / len(tri):6.3f} us/tri  "
           f"min angle {_min_angle(xyz, tri):.2f}")
     per = (t_gmsh / len(tri)) / (t_ours / m.n_triangles)

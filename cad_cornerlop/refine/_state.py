@@ -55,6 +55,7 @@ SPLIT_MODE = 2  # 0 perpendicular bisector, 1 angle bisector
 OFFCENTER = 3  # the off-centre constant (0: circumcentres)
 EXP0 = 4  # binary exponent of (model size)^2 minus 120: bucket 0
 ARCS = 5  # 1: protect lopped balls with pseudo-input arcs (Section 6)
+STEINER = 6  # 0 off-centre / circumcentre, 1 locally optimal point on the bisector
 N_PAR = 8
 
 # -- region labels --------------------------------------------------------------------------

@@ -17,9 +17,9 @@ import math
 from numba import njit
 
 from ..engine._insert import cavity, fill_cavity, locate
-from ..engine._predicates import indiametral
 from . import _state as S
 from ._construct import bad_bucket, steiner_point
+from ._steiner import _sin2_min, cavity_encroaches, optimal_point
 
 EMPTY = 0  # the bad-triangle queue is empty
 STOP = 1  # capacity, cap or budget: the caller decides
@@ -99,6 +99,12 @@ def queue_pop(qe, qn, qhead, tq, cnt):
     return t
 
 
+@njit(cache=True, inline="always")
+def _skinny(ax, ay, bx, by, cx, cy, sin2):
+    """Has triangle abc an angle below kappa (not only too large an area)?"""
+    return _sin2_min(ax, ay, bx, by, cx, cy) < sin2
+
+
 @njit(cache=True)
 def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
               qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
@@ -111,6 +117,8 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
     cap_t = tri.shape[0]
     sin2 = par[S.SIN_KAPPA] ** 2
     offc = par[S.OFFCENTER]
+    optimal = par[S.STEINER] == 1.0
+    b2 = 0.25 / sin2 if sin2 > 0.0 else 0.0
     exp0 = int(par[S.EXP0])
     n_in = cnt[S.N_IN]
     while cnt[S.QT_LEN] > 0:
@@ -130,7 +138,13 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         cx, cy = xy[tc, 0], xy[tc, 1]
         if bad_bucket(ax, ay, bx, by, cx, cy, sin2, tmax[t], exp0, S.N_BUCKET) < 0:
             continue
-        x, y, off = steiner_point(ax, ay, bx, by, cx, cy, offc)
+        found = False
+        if optimal and _skinny(ax, ay, bx, by, cx, cy, sin2):
+            x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2,
+                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2)
+            off = False
+        if not found:
+            x, y, off = steiner_point(ax, ay, bx, by, cx, cy, offc)
         res = -1  # 0 inserted, 1 in a ball, 3 no floating-point room, 10 + s encroaches s
         while res == -1:
             if not (math.isfinite(x) and math.isfinite(y)):
@@ -169,30 +183,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 res = 1
                 break
             # step 25: a subcurve on the cavity whose closed diametral disk holds the point
-            enc = -1
-            for q in range(k):
-                u = cav[q]
-                for i in range(3):
-                    e0 = tri[u, (i + 1) % 3]
-                    e1 = tri[u, (i + 2) % 3]
-                    if e0 < 0 or e1 < 0 or vinc[e0] < 0 or vinc[e1] < 0:
-                        continue
-                    if e0 > e1 and mark[nbr[u, i]] == stamp:
-                        continue  # an inner cavity edge, seen from its other side too
-                    rr = vinc[e0]
-                    while rr >= 0:
-                        s = rr >> 1
-                        other = sb[s] if (rr & 1) == 0 else sa[s]
-                        if other == e1:
-                            if indiametral(xy[sa[s], 0], xy[sa[s], 1], xy[sb[s], 0], xy[sb[s], 1],
-                                           x, y) <= 0.0:
-                                enc = s
-                            break
-                        rr = inext[rr]
-                    if enc >= 0:
-                        break
-                if enc >= 0:
-                    break
+            enc = cavity_encroaches(xy, tri, nbr, vinc, inext, sa, sb, mark, stamp, cav, k, x, y)
             if enc >= 0:
                 res = 10 + enc
                 break

@@ -242,7 +242,9 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.SIN_KAPPA] = math.sin(kappa)
     par[S.BETA] = opts.beta
     par[S.SPLIT_MODE] = 1.0 if opts.split == "angle" else 0.0
-    par[S.OFFCENTER] = 0.475 / math.tan(kappa / 2.0) if (opts.offcenters and kappa > 0) else 0.0
+    aim = math.radians(opts.min_angle if opts.offcenter_angle is None else opts.offcenter_angle)
+    par[S.OFFCENTER] = 0.475 / math.tan(aim / 2.0) if (opts.offcenters and kappa > 0) else 0.0
+    par[S.STEINER] = 1.0 if opts.steiner == "optimal" else 0.0
     diag2 = float(((pts.max(0) - pts.min(0)) ** 2).sum())
     par[S.EXP0] = math.frexp(diag2)[1] - 120
 
