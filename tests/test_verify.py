@@ -43,12 +43,15 @@ def test_non_delaunay_point_is_caught(good):
     pts = good.points.copy()
     on_curves = np.unique(good.edges)
     interior = np.setdiff1d(np.arange(good.n_input, good.n_points), on_curves)
-    # the interior vertex farthest from the curves, nudged towards a neighbour's edge
+    # the interior vertex v farthest from the curves, moved to just short of a link edge ab: it
+    # is then inside the circumcircle of the triangle abw across that edge (the chord's inner
+    # points are), whatever the mesh
     dist = np.min(np.hypot(*(pts[interior][:, None] - pts[on_curves][None]).transpose(2, 0, 1)), axis=1)
     v = interior[np.argmax(dist)]
     t = np.flatnonzero((good.triangles == v).any(1))[0]
-    others = [w for w in good.triangles[t] if w != v]
-    pts[v] = 0.7 * pts[v] + 0.15 * (pts[others[0]] + pts[others[1]])
+    a, b = (w for w in good.triangles[t] if w != v)
+    mid = 0.5 * (pts[a] + pts[b])
+    pts[v] = mid + 0.02 * (pts[v] - mid)
     rep = _broken(good, points=pts).verify(raise_on_error=False)
     assert not rep.ok and any("circumcircle" in p or "counter-clockwise" in p for p in rep.problems)
 

@@ -7,11 +7,13 @@ sqrt 2 argument when it is rejected for encroaching a subcurve). Any point x ins
 triangle's circumcircle whose nearest vertex is at least B l away serves the proof as well;
 Ungor's off-centre is one. Among such points on the perpendicular bisector of the shortest
 edge, from the nearest admissible one (|x - p| = B l) to the circumcentre, this picks the one
-whose new triangles (x joined to the boundary of its Bowyer-Watson cavity) are best: the
-farthest whose new triangles all meet kappa, else the one with the largest smallest angle.
-Candidates that would leave the triangle's region, lie in a ball B(q) or encroach a subcurve on
-their cavity are not taken (the caller then falls back to the off-centre / circumcentre and
-Algorithm 1's own rules).
+whose new triangles (x joined to the boundary of its Bowyer-Watson cavity) all meet kappa,
+the farthest from the edge first (the largest triangles). Candidates that would leave the
+triangle's region, lie in a ball B(q) or encroach a subcurve on their cavity are not taken; if
+none is left the caller falls back to the off-centre / circumcentre and Algorithm 1's own
+rules. (Taking the candidate with the best smallest angle instead, when none meets kappa, gave
+1773 points instead of 916 at 30 degrees on the 256-gon square: it picks points near the edge
+and small triangles.)
 """
 
 import math
@@ -22,7 +24,6 @@ from ..engine._insert import cavity, locate
 from ..engine._predicates import indiametral
 
 N_CAND = 6  # candidates on the bisector
-FALLBACK_BEST = False
 
 
 @njit(cache=True, inline="always")
@@ -72,7 +73,8 @@ def cavity_encroaches(xy, tri, nbr, vinc, inext, sa, sb, mark, stamp, cav, k, x,
 @njit(cache=True)
 def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, stamp_slot,
                   n_in, t, ax, ay, bx, by, cx, cy, b2, sin2):
-    """The chosen point for bad triangle t = abc, as (x, y, found).
+    """The chosen point for bad triangle t = abc, as (x, y, found); found is False when no
+    candidate qualifies.
 
     ``b2`` is B^2 (the admissible squared distance per squared shortest edge), ``sin2`` is
     sin^2(kappa). Uses and advances ``cnt[stamp_slot]`` for the cavity marks.
@@ -110,9 +112,6 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
     if hlo >= hc:
         return 0.0, 0.0, False  # only the circumcentre is admissible: the caller's default
     need2 = b2 * l2 * (1.0 - 1e-12)
-    best = -1.0
-    bx_, by_ = 0.0, 0.0
-    good_found = False
     for j in range(N_CAND - 1, -1, -1):  # from the circumcentre down to the nearest admissible
         h = hlo + (hc - hlo) * j / (N_CAND - 1)
         x = mx + h * dx
@@ -159,8 +158,4 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
         if score >= sin2:
             # all new triangles meet kappa: the farthest such point wins (largest triangles)
             return x, y, True
-        if score > best and FALLBACK_BEST:
-            best = score
-            bx_, by_ = x, y
-            good_found = True
-    return bx_, by_, good_found
+    return 0.0, 0.0, False
