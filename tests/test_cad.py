@@ -25,6 +25,7 @@ from OCP.TColgp import TColgp_Array1OfPnt  # noqa: E402
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED  # noqa: E402
 from OCP.TopExp import TopExp_Explorer  # noqa: E402
 
+import cad_cornerlop as cl  # noqa: E402
 from cad_cornerlop.cad import CadInfo, from_cad, read_cad_file  # noqa: E402
 from cad_cornerlop.cad import occ  # noqa: E402
 from cad_cornerlop.errors import CADError  # noqa: E402
@@ -233,6 +234,27 @@ def test_tilted_plane_outer_ccw_with_hole():
         lifted = o + np.asarray(c.point(cs)) @ np.stack([x, y])
         ref = np.array([[ad.Value(t).X(), ad.Value(t).Y(), ad.Value(t).Z()] for t in ts])
         np.testing.assert_allclose(lifted, ref, atol=1e-12 * 5)
+
+
+def test_sketch_off_the_origin_is_meshed_in_global_coordinates():
+    """OCC places a face's plane where its first primitive was (a pushed rectangle: at its
+    centre); the mesh frame depends on the plane only: an XY sketch keeps its own coordinates,
+    a face facing -Z has y mirrored, and the plane lifts the mesh back onto the face in 3D."""
+    sk = cq.Sketch().push([(3.0, 4.0)]).rect(2.0, 1.0).reset().push([(3.2, 4.1)]).circle(0.2, mode="s")
+    m = cl.mesh(sk, max_area=0.05)
+    np.testing.assert_allclose(m.points.min(0), (2.0, 3.5), atol=1e-12)
+    np.testing.assert_allclose(m.points.max(0), (4.0, 4.5), atol=1e-12)
+    r = np.hypot(m.points[:, 0] - 3.2, m.points[:, 1] - 4.1)
+    assert r.min() >= 0.2 - 1e-12 and np.sum(np.abs(r - 0.2) < 1e-12) >= 8
+    bottom = cq.Workplane().center(3.0, 4.0).box(2.0, 1.0, 1.0).faces("<Z").val()
+    mb = cl.mesh(bottom, max_area=0.05)
+    o, x, y = mb.plane
+    np.testing.assert_allclose(np.cross(x, y), (0, 0, -1), atol=1e-14)
+    np.testing.assert_allclose(mb.points.min(0), (2.0, -4.5), atol=1e-12)
+    np.testing.assert_allclose(mb.points.max(0), (4.0, -3.5), atol=1e-12)
+    lifted = o + mb.points @ np.stack([x, y])
+    np.testing.assert_allclose(lifted[:, 2], -0.5, atol=1e-12)
+    np.testing.assert_allclose(lifted[:, :2].min(0), (2.0, 3.5), atol=1e-12)
 
 
 def test_explicit_plane_flips_orientation():

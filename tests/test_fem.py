@@ -207,3 +207,45 @@ def test_plate_outputs(plate_run):
     msh, png = plate_run["msh"], plate_run["png"]
     assert msh.stat().st_size > 0 and png.stat().st_size > 1000
     assert plate_run["skfem_boundaries"]["left"] > 0 and plate_run["skfem_boundaries"]["holes"] > 0
+
+
+# ---------------------------------------------------------------------------------------------
+# linear elasticity: Kirsch's plate with a hole (examples/kirsch_plate.py)
+
+
+@pytest.fixture(scope="module")
+def kirsch_run(tmp_path_factory):
+    return _example("kirsch_plate").main(out=tmp_path_factory.mktemp("kirsch"))
+
+
+def test_kirsch_stress_concentration_three(kirsch_run):
+    """P2 plane-strain elasticity on the CadQuery quarter plate, exact Kirsch traction outside:
+    the stress converges to Kirsch's field and sigma_xx at the top of the hole to 3 s0."""
+    runs = kirsch_run["runs"]
+    err = np.array([r["stress_l2_rel_error"] for r in runs])
+    assert np.all(np.diff(err) < 0) and err[-1] < 5e-3
+    assert np.polyfit(np.log([r["max_area"] for r in runs]), np.log(err), 1)[0] > 0.5  # > h^1
+    scf = [r["scf"] for r in runs]
+    assert abs(scf[-1] - 3.0) < 0.01 and abs(scf[-1] - 3.0) < abs(scf[0] - 3.0)
+    assert abs(runs[-1]["side_syy"] + 1.0) < 0.05
+    for r in runs:
+        assert r["top_vertex_offset"] < 1e-12  # (0, a) is a vertex: the arc meets the line there
+        assert set(r["boundaries"]) >= {"sym_x", "sym_y", "outer", "hole"}
+        assert r["mesh"].verify().ok and r["min_angle"] >= 30.0 - 1e-9
+
+
+def test_kirsch_needs_the_right_groups(kirsch_run, tmp_path):
+    """The traction on the hole instead of the outer edges (groups swapped in the file) gives a
+    different stress at (0, a): the figures above rest on the boundary groups."""
+    ex = _example("kirsch_plate")
+    sketch, groups = ex.quarter_plate()
+    import cad_cornerlop as cl
+
+    groups = dict(groups, outer=groups["hole"], hole=groups["outer"])
+    m = cl.mesh(sketch, max_area=MAX_KIRSCH, min_angle=30, boundaries=groups)
+    path = tmp_path / "swapped.msh"
+    m.write(path)
+    assert abs(ex.solve(path)["scf"] - 3.0) > 0.5
+
+
+MAX_KIRSCH = 0.05
