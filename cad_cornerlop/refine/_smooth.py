@@ -384,12 +384,12 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
 
 
 @njit(cache=True)
-def candidates(xy, tri, treg, n_in, nv, target_q):
+def candidates(xy, tri, treg, n_in, nv, nt, target_q):
     """The points that may move: the corners (not input points) of the triangles in the domain
     whose smallest angle is below the target. Moves only raise the angles of the mover's star
     and flips only raise angles, so no point outside this set needs a sweep later."""
     todo = np.zeros(nv, np.bool_)
-    for t in range(len(tri)):
+    for t in range(nt):
         a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
         if a < 0 or b < 0 or c < 0 or treg[t] < 0 or a >= nv or b >= nv or c >= nv:
             continue

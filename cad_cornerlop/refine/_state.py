@@ -144,8 +144,10 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         xy=np.zeros((cap_v, 2)),
         vtri=np.full(cap_v, -1, i8),
         vinc=np.full(cap_v, -1, i8),
-        tri=np.full((cap_t, 3), -1, i8),
-        nbr=np.full((cap_t, 3), -1, i8),
+        # slots below cnt[NT] only are read (fill_cavity writes a slot before it counts): no
+        # fill, so the unused capacity is never touched (first touch is slow on some machines)
+        tri=np.empty((cap_t, 3), i8),
+        nbr=np.empty((cap_t, 3), i8),
         treg=np.full(cap_t, OUTSIDE, i8),
         tmax=np.full(cap_t, np.inf),
         tq=np.zeros(cap_t, i8),
@@ -193,7 +195,7 @@ def grow(st: State) -> State:
     cap_t = 2 * len(st.tri)
     cap_s = 2 * len(st.sa)
     d = st._asdict()
-    fills = {"vtri": -1, "vinc": -1, "tri": -1, "nbr": -1, "treg": OUTSIDE, "tmax": np.inf,
+    fills = {"vtri": -1, "vinc": -1, "tri": None, "nbr": None, "treg": OUTSIDE, "tmax": np.inf,
              "sa": -1, "sb": -1, "sc": -1, "cav": None, "newt": None, "dirty": None}
     for k in _VERTEX:
         d[k] = _grown(d[k], cap_v, fills.get(k, 0))

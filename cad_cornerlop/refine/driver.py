@@ -99,7 +99,7 @@ def _smooth(st, opts, acute):
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
     target = math.sin(math.radians(max(SMOOTH_TARGET, opts.min_angle))) ** 2
-    todo = candidates(st.xy, st.tri, st.treg, n_in, nv, target)
+    todo = candidates(st.xy, st.tri, st.treg, n_in, nv, int(st.cnt[S.NT]), target)
     keep = np.empty_like(todo)
     for k in range(int(opts.smooth)):
         moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
