@@ -389,9 +389,8 @@ def _insert_incrementally(pts, first3, rest, cap_t=8, cap_cav=4):
         if k == 0:
             dups.append(v)
             continue
-
-        if len(newt) < 4 * (k + 2):  # new ids, then the boundary as scratch
-            newt = np.empty(8 * (k + 2), dtype=np.int64)
+        if len(newt) < k + 2:
+            newt = np.empty(2 * (k + 2), dtype=np.int64)
         nt2, knew = ins.fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt)
         assert knew == k + 2 and nt2 == nt + 2
         assert set(newt[:knew]) == set(cav[:k]) | {nt, nt + 1}

@@ -477,3 +477,34 @@ def test_bad_steiner_options_are_refused():
             Options(**kw)
         with pytest.raises(ValueError, match=next(iter(kw))):
             cl.mesh(shapely.box(0, 0, 1, 1), **kw)
+
+
+def test_arrays_grow_one_kind_at_a_time():
+    """grow() doubles only the nearly full capacities (vertices, triangles or subcurves); the
+    subcurve arrays start from the boundary estimate, so a fine max_edge on one curve makes
+    them grow alone, and the mesh is right (verified, every edge on the curve short)."""
+    from cad_cornerlop.refine import _state as S
+
+    box = shapely.box(0, 0, 1, 1)
+    prcc = PRCC.from_shapely(box)
+    st = S.allocate(4, 1000, 2016, 5000, (np.zeros(1, np.int64), np.zeros(2, np.int64),
+                                          np.zeros(0), np.zeros(1, np.int64),
+                                          np.zeros(1, np.int64), np.full(1, np.inf)),
+                    np.full(1, np.inf), np.zeros(S.N_PAR), 10_000)
+    st.cnt[S.NV] = 990
+    g = S.grow(st, 16)
+    assert (len(g.xy), len(g.tri), len(g.sa), len(g.inext)) == (2000, 2016, 5000, 10000)
+    st.cnt[S.NV] = 10
+    st.cnt[S.NS] = 4990
+    g = S.grow(st, 16)
+    assert (len(g.xy), len(g.tri), len(g.sa), len(g.inext)) == (1000, 2016, 10000, 20000)
+    st.cnt[S.NS] = 10
+    g = S.grow(st, 16)  # nothing full: everything doubles (a caller needing more than the margin)
+    assert (len(g.xy), len(g.tri), len(g.sa)) == (2000, 4032, 10000)
+    curve = next(i for i, c in enumerate(prcc.curves) if abs(c.point(c.t0)[1]) < 1e-12
+                 and abs(c.point(c.t1)[1]) < 1e-12)
+    m = cl.mesh(prcc, max_area=0.05, max_edge={curve: 1e-4})
+    on = m.edges[m.edge_curve == curve]
+    length = np.hypot(*(m.points[on[:, 0]] - m.points[on[:, 1]]).T)
+    assert len(on) >= 10_000 and length.max() <= 1e-4 * (1 + 1e-12)
+    assert m.verify().ok

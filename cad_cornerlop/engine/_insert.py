@@ -183,11 +183,11 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
     The boundary of a cavity with ``k`` triangles has ``k + 2`` edges; the new triangle on boundary
     edge ``a -> b`` is ``(a, b, v)`` (``v`` at index 2), in the ``k`` cavity slots and then slots
     ``nt`` and ``nt + 1``. Returns ``(nt + 2, k + 2)`` with the new ids in ``newt[:k + 2]``, or
-    ``(nt, -1)`` and no change if ``newt`` (``4 (k + 2)`` entries: the rest is scratch) or
-    ``tri`` is too short or the cavity is not a disc.
+    ``(nt, -1)`` and no change if ``newt`` or ``tri`` is too short or the cavity is not a disc.
+    With ``4 (k + 2)`` entries or more, ``newt`` past the new ids is scratch.
     """
     knew = k + 2
-    if k < 1 or newt.shape[0] < 4 * knew or nt + 2 > tri.shape[0]:
+    if k < 1 or newt.shape[0] < knew or nt + 2 > tri.shape[0]:
         return nt, -1
     t0 = -1
     i0 = -1
@@ -203,9 +203,14 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
     if t0 < 0:
         return nt, -1
     # Walk the boundary counter-clockwise: after edge a -> b, turn around b inside the cavity.
-    # the boundary, in newt[knew:4 knew] (no allocation per insertion): start vertex, outside
-    # triangle, its edge index
-    o = knew
+    # the boundary: start vertex, outside triangle, its edge index; in newt[knew:4 knew] when
+    # there is room (no allocation per insertion), else in an array of its own (a huge cavity)
+    if newt.shape[0] >= 4 * knew:
+        bnd = newt
+        o = knew
+    else:
+        bnd = np.empty(3 * knew, dtype=np.int64)
+        o = 0
     t = t0
     i = i0
     cnt = 0
@@ -215,9 +220,9 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
         a = tri[t, (i + 1) % 3]
         b = tri[t, (i + 2) % 3]
         n = nbr[t, i]
-        newt[o + 3 * cnt] = a
-        newt[o + 3 * cnt + 1] = n
-        newt[o + 3 * cnt + 2] = edge_index(tri, n, a, b)
+        bnd[o + 3 * cnt] = a
+        bnd[o + 3 * cnt + 1] = n
+        bnd[o + 3 * cnt + 2] = edge_index(tri, n, a, b)
         cnt += 1
         i = (i + 1) % 3  # the edge of t that starts at b
         turns = 0
@@ -235,15 +240,15 @@ def fill_cavity(xy, tri, nbr, vtri, v, cav, k, nt, mark, stamp, newt):
         newt[j] = cav[j] if j < k else nt + (j - k)
     for j in range(knew):
         s = newt[j]
-        a = newt[o + 3 * j]
-        n = newt[o + 3 * j + 1]
+        a = bnd[o + 3 * j]
+        n = bnd[o + 3 * j + 1]
         tri[s, 0] = a
-        tri[s, 1] = newt[o + 3 * ((j + 1) % knew)]
+        tri[s, 1] = bnd[o + 3 * ((j + 1) % knew)]
         tri[s, 2] = v
         nbr[s, 0] = newt[(j + 1) % knew]
         nbr[s, 1] = newt[(j - 1) % knew]
         nbr[s, 2] = n
-        nbr[n, newt[o + 3 * j + 2]] = s
+        nbr[n, bnd[o + 3 * j + 2]] = s
         if a >= 0:
             vtri[a] = s
     vtri[v] = newt[0]

@@ -188,22 +188,31 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
     )
 
 
-def grow(st: State) -> State:
-    """Double the vertex, triangle and subcurve capacities (slot ids, hence the queues' lists,
-    are unchanged)."""
-    cap_v = 2 * len(st.xy)
-    cap_t = 2 * len(st.tri)
-    cap_s = 2 * len(st.sa)
+def grow(st: State, margin=None) -> State:
+    """Double the capacities that are nearly full: vertices, triangles, subcurves, each on its
+    own (the kernel's tests, with ``margin``); all three when none is, or without ``margin``
+    (a caller that needs more room than the margin, e.g. for ball arcs). Slot ids, hence the
+    queues' lists, are unchanged."""
+    nv, nt, ns = int(st.cnt[NV]), int(st.cnt[NT]), int(st.cnt[NS])
+    cap_v, cap_t, cap_s = len(st.xy), len(st.tri), len(st.sa)
+    need = (True, True, True) if margin is None else (
+        nv + margin >= cap_v, nt + 2 * margin >= cap_t, ns + margin >= cap_s)
+    if not any(need):
+        need = (True, True, True)
+    cap_v, cap_t, cap_s = (2 * c if n else c for c, n in zip((cap_v, cap_t, cap_s), need))
     d = st._asdict()
     fills = {"vtri": -1, "vinc": -1, "tri": None, "nbr": None, "treg": OUTSIDE, "tmax": np.inf,
              "sa": -1, "sb": -1, "sc": -1, "cav": None, "newt": None, "dirty": None}
-    for k in _VERTEX:
-        d[k] = _grown(d[k], cap_v, fills.get(k, 0))
-    for k in _TRIANGLE:
-        d[k] = _grown(d[k], cap_t, fills.get(k, 0))
-    for k in _SUBCURVE:
-        d[k] = _grown(d[k], cap_s, fills.get(k, 0))
-    d["inext"] = _grown(st.inext, 2 * cap_s, -1)
-    for k in ("qe", "qn", "qeb"):  # entries past cnt[QT_BUMP] are never read
-        d[k] = _grown(d[k], 2 * cap_t, None)
+    if need[0]:
+        for k in _VERTEX:
+            d[k] = _grown(d[k], cap_v, fills.get(k, 0))
+    if need[1]:
+        for k in _TRIANGLE:
+            d[k] = _grown(d[k], cap_t, fills.get(k, 0))
+        for k in ("qe", "qn", "qeb"):  # entries past cnt[QT_BUMP] are never read
+            d[k] = _grown(d[k], 2 * cap_t, None)
+    if need[2]:
+        for k in _SUBCURVE:
+            d[k] = _grown(d[k], cap_s, fills.get(k, 0))
+        d["inext"] = _grown(st.inext, 2 * cap_s, -1)
     return State(**d)

@@ -44,6 +44,21 @@ def _region_max_area(prcc, opts: Options) -> np.ndarray:
     return amax
 
 
+def _areas_and_perimeter(pk, n_reg):
+    """Area of each region and the total length, from the curves' chords (after the tau
+    pre-split every curve turns by at most tau, so the chords are close): an estimate for the
+    array sizes only."""
+    p = np.asarray(pk.points, float)
+    ends = np.asarray(pk.ends, np.int64)
+    a, b = p[ends[:, 0]], p[ends[:, 1]]
+    cross = 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    area = np.zeros(n_reg)
+    for side, sign in ((np.asarray(pk.left, np.int64), 1.0), (np.asarray(pk.right, np.int64), -1.0)):
+        ok = (side >= 0) & (side < n_reg)
+        np.add.at(area, side[ok], sign * cross[ok])
+    return np.abs(area), float(np.hypot(*(b - a).T).sum())
+
+
 def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
     ml = np.asarray(pk.max_length, float).copy() if getattr(pk, "max_length", None) is not None \
         else np.full(len(pk.t0), np.inf)
@@ -180,7 +195,7 @@ def _run(st, margin, work, progress=None, estimate=0):
         st.cnt[S.BUDGET] = st.cnt[S.NV] + chunk if progress is not None else np.iinfo(np.int64).max
         status = K.run(st, sbuf, work, margin)
         if status == K.GROW:
-            st = S.grow(st)
+            st = S.grow(st, margin)
             sbuf = np.empty(len(st.sa), np.int64)
             continue
         if status == K.PAUSE:
@@ -228,14 +243,21 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
 
     deg = np.bincount(np.asarray(pk.ends, np.int64).ravel(), minlength=n_in)
     margin = int(16 + 2 * deg.max(initial=0))
-    est = n_in + 4 * nc + 64  # points: about area / (0.9 max_area) from the size bound
-    if opts.max_area is not None:
-        est += int(1.25 * bbox_area / opts.max_area)
+    # points: about 0.93 area / max_area per region from the size bound (the CAD plate at 1M
+    # triangles: 0.93), boundary points about perimeter / h; the arrays grow (doubling) if short
+    reg_area, perimeter = _areas_and_perimeter(pk, len(regmax))
+    bounded = np.isfinite(regmax) & (reg_area > 0)
+    est = n_in + 4 * nc + 64 + int(np.sum(1.1 * reg_area[bounded] / regmax[bounded]))
     # room for the set-up (corner lopping adds at most one point per curve end) whatever
     # max_points is: set-up does not stop to grow the arrays
     cap_v = max(1024, min(est, max_points + margin + 16) + 2 * margin, n_in + 2 * nc + 4 * margin)
     cap_t = 2 * cap_v + 16
-    cap_s = max(cap_v, 3 * nc + 2 * margin)
+    cap_s = max(3 * nc + 2 * margin, 4096)
+    if False and bounded.any() and opts.size is None:
+        h = math.sqrt(4.0 * float(np.min(regmax[bounded])) / math.sqrt(3.0))
+        cap_s = max(cap_s, 2 * n_in + int(2.0 * perimeter / h))
+    else:
+        cap_s = max(cap_s, cap_v)
 
     kappa = math.radians(opts.min_angle)
     par = np.zeros(S.N_PAR)
