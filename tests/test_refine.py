@@ -508,3 +508,38 @@ def test_arrays_grow_one_kind_at_a_time():
     length = np.hypot(*(m.points[on[:, 0]] - m.points[on[:, 1]]).T)
     assert len(on) >= 10_000 and length.max() <= 1e-4 * (1 + 1e-12)
     assert m.verify().ok
+
+
+@pytest.mark.parametrize("name, kw", [("la", dict(min_angle=30, steiner="optimal")),
+                                      ("la", dict(min_angle=30)), ("A", dict(min_angle=30)),
+                                      ("face", dict(smooth=4, max_area=0.05))])
+def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
+    """The final rounds re-queue only the triangles rule 13 skipped (in a ball, or no room in
+    floating point) and, after smoothing, the rewritten ones; the mesh must be the one that
+    re-queuing every bad triangle each round gives. (A gate on ball splits alone missed a
+    skipped triangle that a later insertion had freed: la.poly at 30 deg, steiner='optimal',
+    1163 points against 1164, a 27.7 deg triangle left.)"""
+    from cad_cornerlop.refine import _kernel as K, driver
+
+    from cad_cornerlop.bench.refine import _ours_prcc
+
+    prcc = _ours_prcc(triangle.get_data(name))
+    fast = refine(prcc, Options(**kw))
+
+    def full_rounds(st, status, opts, regmax, margin, work, progress, est, drops):
+        for _ in range(driver._MAX_ROUNDS):
+            if status != K.DONE:
+                break
+            nv0 = int(st.cnt[driver.S.NV])
+            if K.requeue_bad(st) == 0:
+                break
+            st, status = driver._run(st, margin, work, progress, est)
+            if int(st.cnt[driver.S.NV]) == nv0:
+                break
+        return st, status
+
+    monkeypatch.setattr(driver, "_rounds", full_rounds)
+    monkeypatch.setattr(K, "requeue_some", lambda st, ts: K.requeue_all(st))
+    full = refine(prcc, Options(**kw))
+    assert fast.n_points == full.n_points
+    np.testing.assert_array_equal(fast.points, full.points)

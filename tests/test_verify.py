@@ -53,7 +53,7 @@ def test_non_delaunay_point_is_caught(good):
     mid = 0.5 * (pts[a] + pts[b])
     pts[v] = mid + 0.02 * (pts[v] - mid)
     rep = _broken(good, points=pts).verify(raise_on_error=False)
-    assert not rep.ok and any("circumcircle" in p or "counter-clockwise" in p for p in rep.problems)
+    assert not rep.ok and any("circumcircle" in p for p in rep.problems)
 
 
 def test_vertex_off_its_curve_is_caught(good):

@@ -260,16 +260,15 @@ def sketch_frame(face):
     The frame depends on the plane only, not on how the face was made (OCC places a face's plane
     at wherever its first primitive was, e.g. the centre of a pushed rectangle): the origin is
     the point of the plane nearest the global origin and ``xdir`` the global X axis projected on
-    the plane (the Y axis if the plane is perpendicular to X). A sketch in the XY plane is thus
-    meshed in its own global coordinates (y mirrored if its normal is -Z).
+    the plane (the Y axis if the plane is within ~26 degrees of perpendicular to X, so that the
+    projection is never short). A sketch in the XY plane is thus meshed in its own global
+    coordinates (y mirrored if its normal is -Z).
     """
     origin, _, normal = _plane_of(face, 0)
     normal = normal / np.linalg.norm(normal)
     origin = normal * float(origin @ normal)
-    for axis in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
-        xdir = axis - normal * float(axis @ normal)
-        if np.linalg.norm(xdir) > 1e-6:
-            break
+    axis = np.array([1.0, 0.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    xdir = axis - normal * float(axis @ normal)
     xdir = xdir / np.linalg.norm(xdir)
     return origin, xdir, np.cross(normal, xdir)
 

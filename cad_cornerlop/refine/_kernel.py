@@ -682,6 +682,20 @@ def requeue_all(st):
 
 
 @njit(cache=True)
+def requeue_skipped(st):
+    """Queue again the bad triangles rule 13 left alone since the last call (listed in
+    ``skipped``); returns how many are queued."""
+    for i in range(st.cnt[S.N_SKIPPED]):
+        t = st.skipped[i]
+        if t < st.cnt[S.NT]:
+            bk = tri_bucket(st, t)
+            if bk >= 0:
+                push_tri(st, t, bk)
+    st.cnt[S.N_SKIPPED] = 0
+    return st.cnt[S.QT_LEN]
+
+
+@njit(cache=True)
 def requeue_some(st, ts):
     """Queue every live subcurve and the bad triangles among slots ``ts`` (the ones smoothing
     rewrote); returns how many triangles are queued."""
@@ -698,6 +712,8 @@ def requeue_some(st, ts):
 @njit(cache=True)
 def requeue_bad(st):
     """Queue every bad triangle in the domain; returns how many are queued."""
+    st.cnt[S.N_SKIPPED] = 0
+    st.cnt[S.SKIP_LOST] = 0
     for t in range(st.cnt[S.NT]):
         bk = tri_bucket(st, t)
         if bk >= 0:
@@ -793,7 +809,7 @@ def run(st, sbuf, work, margin):
             code, s, t = tri_phase(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa,
                                    st.sb, st.treg, st.tmax, st.tq, st.mark, st.cav, st.newt,
                                    st.qe, st.qn, st.qeb, st.qhead, st.bd2, st.hgrid, st.hpar, st.regmax,
-                                   st.cnt, st.par, margin)
+                                   st.cnt, st.par, margin, st.skipped)
             if code == ENCROACH:
                 # step 26: SPLITCURVE(s) with no z (Assumption 1(2)); t goes back in the queue
                 if not split_curve(st, s, -1, sbuf):

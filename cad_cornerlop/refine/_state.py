@@ -39,6 +39,9 @@ N_ARC_RETIRE = 23  # pseudo-input arcs retired because their ball shrank
 QT_FREE = 24  # bad-triangle queue: head of the free-entry list, -1 none
 QT_BUMP = 25  # bad-triangle queue: entries ever used (the rest of qe is untouched)
 QT_DROP = 26  # pushes dropped for want of an entry (the final re-queue round finds them)
+N_SKIPPED = 27  # bad triangles left alone (in a ball, or no room in floating point) since the
+#                 last re-queue: listed in State.skipped
+SKIP_LOST = 28  # 1 once State.skipped overflowed (the next round re-queues everything)
 N_CNT = 32
 
 #: Generations of pseudo-input arcs per lopped ball (a ball that shrinks more often than this
@@ -83,6 +86,7 @@ State = namedtuple(
         "qeb",  # (2 cap_t,) int64 the entry's bucket
         "qhead",  # (N_BUCKET,) int64 first entry of each bucket (a LIFO list), -1 empty
         "dirty",  # (cap_t,) int64 triangles whose region is UNKNOWN
+        "skipped",  # (cap_t,) int64 bad triangle slots left alone since the last re-queue
         # subcurves (members of C' in the paper)
         "sa",  # (cap_s,) int64 start vertex
         "sb",  # (cap_s,) int64 end vertex
@@ -116,7 +120,7 @@ State = namedtuple(
 )
 
 _VERTEX = ("xy", "vtri", "vinc")
-_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "dirty")
+_TRIANGLE = ("tri", "nbr", "treg", "tmax", "tq", "mark", "cav", "newt", "dirty", "skipped")
 _SUBCURVE = ("sa", "sb", "sc", "sta", "stb", "sq", "qs")
 
 
@@ -159,6 +163,7 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         qeb=np.empty(2 * cap_t, i8),  # read below cnt[QT_BUMP] only
         qhead=np.full(N_BUCKET, -1, i8),
         dirty=np.empty(cap_t, i8),  # scratch
+        skipped=np.empty(cap_t, i8),  # below cnt[N_SKIPPED] only
         sa=np.full(cap_s, -1, i8),
         sb=np.full(cap_s, -1, i8),
         sc=np.full(cap_s, -1, i8),
@@ -202,7 +207,8 @@ def grow(st: State, margin=None) -> State:
     cap_v, cap_t, cap_s = (2 * c if n else c for c, n in zip((cap_v, cap_t, cap_s), need))
     d = st._asdict()
     fills = {"vtri": -1, "vinc": -1, "tri": None, "nbr": None, "treg": OUTSIDE, "tmax": np.inf,
-             "sa": -1, "sb": -1, "sc": -1, "cav": None, "newt": None, "dirty": None}
+             "sa": -1, "sb": -1, "sc": -1, "cav": None, "newt": None, "dirty": None,
+             "skipped": None}
     if need[0]:
         for k in _VERTEX:
             d[k] = _grown(d[k], cap_v, fills.get(k, 0))

@@ -107,7 +107,7 @@ def _skinny(ax, ay, bx, by, cx, cy, sin2):
 
 @njit(cache=True)
 def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
-              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin):
+              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin, skipped):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
 
     Returns ``(code, s, t)``: EMPTY, STOP, or ENCROACH with the subcurve s to split for the
@@ -216,10 +216,18 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                     queue_push(qe, qn, qeb, qhead, tq, cnt, u, bk)
             cnt[S.N_CIRC] += 1
             res = 0
-        if res == 1:
-            cnt[S.N_SKIP_BALL] += 1
-        elif res == 3:
-            cnt[S.N_SKIP_OTHER] += 1
+        if res == 1 or res == 3:
+            if res == 1:
+                cnt[S.N_SKIP_BALL] += 1
+            else:
+                cnt[S.N_SKIP_OTHER] += 1
+            # left alone for now: a later insertion nearby (a smaller cavity, a shrunk ball)
+            # may free it; the driver's rounds queue these slots again
+            if cnt[S.N_SKIPPED] < len(skipped):
+                skipped[cnt[S.N_SKIPPED]] = t
+                cnt[S.N_SKIPPED] += 1
+            else:
+                cnt[S.SKIP_LOST] = 1
         elif res >= 10:
             return ENCROACH, res - 10, t
     return EMPTY, -1, -1

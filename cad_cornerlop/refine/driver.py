@@ -67,30 +67,25 @@ def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
     return ml * ml
 
 
-def _counts(st):
-    return int(st.cnt[S.N_BALL_SPLIT]), int(st.cnt[S.QT_DROP])
-
-
-def _rounds(st, status, opts, regmax, margin, work, progress, est, before):
-    """Re-queue every bad triangle once more (a ball that shrank after a triangle was skipped
-    for lying in it frees that triangle; a push dropped for want of a queue entry), with the
-    size function checked exactly at the centroids (the kernel interpolated it on a grid);
-    stop when a round adds no point. ``before``: :func:`_counts` before the last run; a round
-    that none of those reasons calls for is not made (it would scan every triangle for
-    nothing)."""
+def _rounds(st, status, opts, regmax, margin, work, progress, est, drops):
+    """Give rule 13 another go at what it left: the bad triangles it skipped (in a ball B(q),
+    or with no floating-point room for their point; a later insertion nearby, a ball that
+    shrank, may have freed them), every bad triangle after a dropped queue push (``drops``:
+    cnt[QT_DROP] before the last run) or a lost skip list, and with a size function every
+    triangle checked exactly at its centroid (the kernel interpolated it on a grid). Stops when
+    a round adds no point."""
     for _ in range(_MAX_ROUNDS):
         if status != K.DONE:
             break
-        balls, drops = _counts(st)
-        freed = balls > before[0] and int(st.cnt[S.N_SKIP_BALL]) > 0
-        if opts.size is None and not freed and drops == before[1]:
-            break
-        before = (balls, drops)
         nv0 = int(st.cnt[S.NV])
         if opts.size is not None:
+            K.requeue_skipped(st)
             _apply_size(st, opts.size, regmax)
-        elif K.requeue_bad(st) == 0:
+        elif int(st.cnt[S.QT_DROP]) > drops or st.cnt[S.SKIP_LOST]:
+            K.requeue_bad(st)
+        elif st.cnt[S.N_SKIPPED] == 0 or K.requeue_skipped(st) == 0:
             break
+        drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
         if int(st.cnt[S.NV]) == nv0:
             break
@@ -295,9 +290,9 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
                        np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc]),
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
-        before = _counts(st)
+        drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
-        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, before)
+        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
         for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
@@ -310,9 +305,9 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
                 K.requeue_all(st)
             else:
                 K.requeue_some(st, touched)
-            before = _counts(st)
+            drops = int(st.cnt[S.QT_DROP])
             st, status = _run(st, margin, work, progress, est)
-            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, before)
+            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
             if int(st.cnt[S.NV]) == nv0:
                 break
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
