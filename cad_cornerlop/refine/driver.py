@@ -352,7 +352,7 @@ def _apply_size(st, size, regmax) -> int:
     """One size round: tmax of every domain triangle from size() at its centroid."""
     nt = int(st.cnt[S.NT])
     tri = st.tri[:nt]
-    inside = (st.treg[:nt] >= 0) & (tri.min(1) >= 0)
+    inside = (st.treg[:nt] >= 0) & (tri[:, 0] >= 0) & (tri[:, 1] >= 0) & (tri[:, 2] >= 0)
     ids = np.flatnonzero(inside)
     if not len(ids):
         return 0
@@ -366,7 +366,8 @@ def _apply_size(st, size, regmax) -> int:
 def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
     nv, nt, ns = (int(st.cnt[i]) for i in (S.NV, S.NT, S.NS))
     tri = st.tri[:nt]
-    keep = (st.treg[:nt] >= 0) & (tri.min(1) >= 0)
+    # (column by column: numpy's min over an axis of length 3 is ~10x slower)
+    keep = (st.treg[:nt] >= 0) & (tri[:, 0] >= 0) & (tri[:, 1] >= 0) & (tri[:, 2] >= 0)
     sc = st.sc[:ns]
     real = np.flatnonzero((sc >= 0) & (sc < st.cnt[S.NC_REAL]))  # not Section 6's arcs
     sc = sc[real]
