@@ -248,7 +248,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     cap_v = max(1024, min(est, max_points + margin + 16) + 2 * margin, n_in + 2 * nc + 4 * margin)
     cap_t = 2 * cap_v + 16
     cap_s = max(3 * nc + 2 * margin, 4096)
-    if False and bounded.any() and opts.size is None:
+    if bounded.any() and opts.size is None:
         h = math.sqrt(4.0 * float(np.min(regmax[bounded])) / math.sqrt(3.0))
         cap_s = max(cap_s, 2 * n_in + int(2.0 * perimeter / h))
     else:
