@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "a Triangle .poly, or a python file that calls show_object(obj) or sets result.")
     m.add_argument("input", metavar="INPUT")
     m.add_argument("-o", "--output", metavar="OUTPUT", help="mesh file: .msh (default "
-                   "INPUT's name with .msh), .vtu, .vtk, .mesh, .obj")
+                   "INPUT's name with .msh), .vtu, .vtk, .xdmf, .mesh, .med, .obj")
     m.add_argument("--min-angle", type=float, metavar="DEG", help="smallest angle kappa, degrees "
                    "(default 20.7, the proven bound)")
     m.add_argument("--max-area", type=_positive, metavar="A", help="largest triangle area")

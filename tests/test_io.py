@@ -308,7 +308,7 @@ def test_reads_msh22_files_meshio_wrote(mesh, tmp_path, binary):
 
 @pytest.mark.parametrize("ext,options", [(".vtu", {}), (".vtu", {"binary": False}), (".vtk", {}),
                                          (".vtk", {"binary": False}), (".xdmf", {}), (".mesh", {}),
-                                         (".obj", {})])
+                                         (".med", {}), (".obj", {})])
 def test_meshio_formats_round_trip(mesh, tmp_path, ext, options):
     path = tmp_path / f"m{ext}"
     write(mesh, path, **options)
@@ -334,6 +334,35 @@ def test_vtu_cell_data_has_gmsh_style_tags(named_mesh, tmp_path):
     phys_tri = m.cell_data["gmsh:physical"][1]
     assert set(phys_tri.tolist()) == {1, 3}  # "steel" (tag 1) and the default group of region 1
     assert np.array_equal(m.cell_data["region"][1], named_mesh.regions)
+
+
+def test_med_families_carry_the_named_groups(named_mesh, tmp_path):
+    """MED (Salome, code_aster): every triangle's and line's element family lists exactly the
+    physical groups its region / CAD edge belongs to (the groups this file defines above), and
+    the HDF5 layout is MED's (families under FAS, cells under MAI.TR3 / MAI.SE2)."""
+    import h5py
+
+    path = tmp_path / "m.med"
+    write(named_mesh, path)
+    m = meshio.read(path)
+    kinds = [b.type for b in m.cells]
+    tri = m.cells[kinds.index("triangle")].data
+    lines = m.cells[kinds.index("line")].data
+    assert np.array_equal(tri, named_mesh.triangles) and np.array_equal(lines, named_mesh.edges)
+    fam_t = m.cell_data["cell_tags"][kinds.index("triangle")]
+    fam_l = m.cell_data["cell_tags"][kinds.index("line")]
+    assert (fam_t < 0).all() and (fam_l < 0).all()  # MED: element families are negative
+    def groups_of(dim, ent):  # noqa: E306
+        return sorted(GROUPS_NAMED[k] for k, mem in MEMBERS_NAMED.items() if k[0] == dim and ent in mem)
+    for f, r in zip(fam_t, named_mesh.regions):
+        assert sorted(m.cell_tags[f]) == groups_of(2, int(r))
+    for f, e in zip(fam_l, sources_of(named_mesh)):
+        assert sorted(m.cell_tags[f]) == groups_of(1, int(e))
+    with h5py.File(path, "r") as h:
+        step = next(iter(h["ENS_MAA/mesh"].values()))
+        assert step["MAI/TR3/NOD"].attrs["NBR"] == named_mesh.n_triangles
+        assert step["MAI/SE2/NOD"].attrs["NBR"] == len(named_mesh.edges)
+        assert "ELEME" in h["FAS/mesh"]
 
 
 # -- randomised round trips --------------------------------------------------------------------

@@ -1,4 +1,5 @@
-"""Other mesh formats through meshio: VTK (``.vtu``, ``.vtk``), Medit (``.mesh``), Wavefront ``.obj``.
+"""Other mesh formats through meshio: VTK (``.vtu``, ``.vtk``), XDMF, Medit (``.mesh``), MED
+(``.med``, Salome / code_aster), Wavefront ``.obj``.
 
 Cells are two meshio blocks per file, ``line`` (the marked edges, ``mesh.edges``) and
 ``triangle``, in that order, with integer cell data (``-1`` where a field does not apply):
@@ -13,8 +14,11 @@ Cells are two meshio blocks per file, ``line`` (the marked edges, ``mesh.edges``
   ``meshio convert`` to ``.msh`` keeps the groups.
 
 Medit keeps one integer per cell only, ``medit:ref`` = entity tag (region + 1 for triangles,
-CAD edge + 1 for lines). Wavefront ``.obj`` holds triangles only (no lines, no data). None of these
-formats stores group names; write ``.msh`` for named groups.
+CAD edge + 1 for lines). Wavefront ``.obj`` holds triangles only (no lines, no data). MED keeps
+the fields above and the named groups, as MED element families: the triangles of region r are
+family ``-(r + 1)``, the lines of CAD edge s family ``-(R + s + 1)`` (R regions), and each family
+lists the physical groups (:mod:`cad_cornerlop.io.groups`) its entity belongs to, so Salome and
+code_aster see the ``.msh`` file's groups. The other meshio formats store no group names.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ FORMATS = {
     ".vtk": ("vtk", "points, triangles, edges, regions, markers, curves"),
     ".xdmf": ("xdmf", "points, triangles, edges, regions, markers, curves"),  # HDF5 via h5py
     ".mesh": ("medit", "points, triangles, edges, regions, markers"),
+    ".med": ("med", "points, triangles, edges, regions, markers, curves, named groups"),
     ".obj": ("obj", "points, triangles"),
 }
 
@@ -94,6 +99,8 @@ def write_meshio(mesh, path, **options):
     m = to_meshio(mesh)
     if fmt == "medit":
         m.cell_data = {"medit:ref": m.cell_data["gmsh:geometrical"]}
+    elif fmt == "med":
+        _med_families(mesh, m)
     elif fmt == "obj":
         m = meshio.Mesh(m.points, [m.cells[1]])
     try:
@@ -102,6 +109,31 @@ def write_meshio(mesh, path, **options):
         raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
     except TypeError as exc:
         raise FormatError(f"bad option for {ext} files {sorted(options)}: {exc}") from exc
+
+
+def _med_families(mesh, m):
+    """MED element families for the triangles (by region) and lines (by CAD edge) of ``m``,
+    each carrying the names of the physical groups that contain its entity."""
+    groups = _groups.physical_groups(mesh)
+    names = {}
+    for dim, _, name, ents in groups:
+        for e in ents:
+            names.setdefault((dim, e), []).append(name)
+    reg = np.asarray(mesh.regions, np.int64)
+    src = _groups.edge_sources(mesh)
+    n_reg = int(max(reg.max(initial=-1) + 1, len(getattr(mesh, "region_names", []) or [])))
+    fam_tri = -(reg + 1)
+    fam_line = -(n_reg + src + 1)
+    tags = {}
+    for r in np.unique(reg):
+        tags[int(-(r + 1))] = names.get((2, int(r) + 1), [f"region_{int(r)}"])
+    for e in np.unique(src):
+        tags[int(-(n_reg + e + 1))] = names.get((1, int(e) + 1), [f"edge_{int(e)}"])
+    # meshio's MED writer takes the families from cell_data["cell_tags"] and m.cell_tags;
+    # the other fields go out as MED fields (NaN padding is fine for floats)
+    m.cell_data["cell_tags"] = [fam_line.astype(np.int64), fam_tri.astype(np.int64)]
+    m.cell_data = {k.replace(":", "_"): v for k, v in m.cell_data.items()}
+    m.cell_tags = tags
 
 
 def _extension(path):
