@@ -336,6 +336,20 @@ def test_vtu_cell_data_has_gmsh_style_tags(named_mesh, tmp_path):
     assert np.array_equal(m.cell_data["region"][1], named_mesh.regions)
 
 
+@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".xdmf", ".mesh", ".med", ".msh"])
+def test_mesh_without_edges_round_trips(tmp_path, ext):
+    """Triangles only (no marked edges): meshio's VTK / XDMF writers and its MED reader fail on
+    an empty line block, so none is written."""
+    p = np.array([[0, 0], [1, 0], [0, 1], [1, 1.0]])
+    m = Mesh(points=p, triangles=np.array([[0, 1, 2], [1, 3, 2]]), regions=np.array([0, 1]),
+             edges=np.zeros((0, 2), np.int64), edge_curve=np.zeros(0, np.int64),
+             curve_source=np.zeros(0, np.int64))
+    write(m, tmp_path / f"m{ext}")
+    r = read(tmp_path / f"m{ext}")
+    assert np.array_equal(r.points, p) and np.array_equal(r.triangles, m.triangles)
+    assert np.array_equal(r.regions, [0, 1]) and len(r.edges) == 0
+
+
 def test_med_families_carry_the_named_groups(named_mesh, tmp_path):
     """MED (Salome, code_aster): every triangle's and line's element family lists exactly the
     physical groups its region / CAD edge belongs to (the groups this file defines above), and

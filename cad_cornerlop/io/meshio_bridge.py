@@ -103,6 +103,10 @@ def write_meshio(mesh, path, **options):
         _med_families(mesh, m)
     elif fmt == "obj":
         m = meshio.Mesh(m.points, [m.cells[1]])
+    keep = [i for i, b in enumerate(m.cells) if len(b.data)]  # a mesh without edges: meshio's
+    if len(keep) < len(m.cells):  # VTK / XDMF writers and its MED reader fail on empty blocks
+        m.cells = [m.cells[i] for i in keep]
+        m.cell_data = {k: [v[i] for i in keep] for k, v in m.cell_data.items()}
     try:
         meshio.write(path, m, file_format=fmt, **options)
     except OSError as exc:
@@ -148,6 +152,8 @@ def _extension(path):
 def _cell_field(m, names, kind, n, default):
     """The first of ``names`` present in the cell data, over the blocks of ``kind``."""
     blocks = [i for i, b in enumerate(m.cells) if b.type == kind]
+    if not blocks:
+        return np.full(n, default, np.int64)
     for name, shift in names:
         if name in m.cell_data:
             return np.concatenate([np.asarray(m.cell_data[name][i], np.int64) for i in blocks]) + shift
