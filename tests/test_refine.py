@@ -221,6 +221,24 @@ def test_random_star_polygons(radii, phase):
     assert len(m.quality().unexplained) == 0
 
 
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.floats(0.3, 1.0), min_size=5, max_size=14), st.floats(0.0, 1.0),
+       st.sampled_from([dict(steiner="optimal"), dict(steiner="optimal", min_angle=30),
+                        dict(min_angle=34, offcenter_angle=42, smooth=6),
+                        dict(min_angle=30, offcenter_angle=40, steiner="optimal", smooth=3)]))
+def test_random_star_polygons_with_the_steiner_options(radii, phase, kw):
+    """Random star polygons (acute corners included) under optimal points, aimed off-centres
+    and smoothing: the domain is covered, kappa holds outside the balls (Lemma 6), and the
+    mesh verifies."""
+    n = len(radii)
+    ang = phase + np.arange(n) * 2 * np.pi / n
+    pts = np.c_[np.array(radii) * np.cos(ang), np.array(radii) * np.sin(ang)]
+    g = shapely.Polygon(pts)
+    m = cl.mesh(g, max_area=0.01, **kw)
+    assert math.isclose(_areas(m).sum(), g.area, rel_tol=1e-9)
+    assert len(m.quality().unexplained) == 0 and m.verify().ok
+
+
 def test_mesh_of_the_same_input_is_deterministic():
     g = shapely.box(0, 0, 1, 2).difference(shapely.Point(0.5, 1).buffer(0.2, 24))
     a = cl.mesh(g, max_area=0.01)
