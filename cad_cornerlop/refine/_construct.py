@@ -20,6 +20,37 @@ def circumcenter(ax, ay, bx, by, cx, cy):
     return ax + ux, ay + uy
 
 
+@njit(cache=True, inline="always")
+def shortest_edge(ax, ay, bx, by, cx, cy):
+    """The shortest edge of triangle abc (ties to the first in the order ab, bc, ca), as
+    ``(px, py, qx, qy, l2)`` with its squared length."""
+    lab = (ax - bx) ** 2 + (ay - by) ** 2
+    lbc = (bx - cx) ** 2 + (by - cy) ** 2
+    lca = (cx - ax) ** 2 + (cy - ay) ** 2
+    if lab <= lbc and lab <= lca:
+        return ax, ay, bx, by, lab
+    if lbc <= lca:
+        return bx, by, cx, cy, lbc
+    return cx, cy, ax, ay, lca
+
+
+@njit(cache=True, inline="always")
+def sin2_min_angle(ax, ay, bx, by, cx, cy):
+    """sin^2 of the smallest angle of abc, (2A)^2 / (l2 l3) with l1 <= l2 <= l3 the squared
+    edge lengths, or -1 if abc is not counter-clockwise (in floats)."""
+    cross = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    if cross <= 0.0:
+        return -1.0
+    la = (bx - cx) ** 2 + (by - cy) ** 2
+    lb = (ax - cx) ** 2 + (ay - cy) ** 2
+    lc = (ax - bx) ** 2 + (ay - by) ** 2
+    if la <= lb and la <= lc:
+        return cross * cross / (lb * lc)
+    if lb <= lc:
+        return cross * cross / (la * lc)
+    return cross * cross / (la * lb)
+
+
 @njit(cache=True)
 def steiner_point(ax, ay, bx, by, cx, cy, offconst):
     """The point SPLITTRI inserts for triangle abc: circumcentre, or Ungor's off-centre.
@@ -32,15 +63,7 @@ def steiner_point(ax, ay, bx, by, cx, cy, offconst):
     ox, oy = circumcenter(ax, ay, bx, by, cx, cy)
     if offconst <= 0.0:
         return ox, oy, False
-    lab = (ax - bx) ** 2 + (ay - by) ** 2
-    lbc = (bx - cx) ** 2 + (by - cy) ** 2
-    lca = (cx - ax) ** 2 + (cy - ay) ** 2
-    if lab <= lbc and lab <= lca:
-        px, py, qx, qy, l2 = ax, ay, bx, by, lab
-    elif lbc <= lca:
-        px, py, qx, qy, l2 = bx, by, cx, cy, lbc
-    else:
-        px, py, qx, qy, l2 = cx, cy, ax, ay, lca
+    px, py, qx, qy, l2 = shortest_edge(ax, ay, bx, by, cx, cy)
     mx = 0.5 * (px + qx)
     my = 0.5 * (py + qy)
     dx = ox - mx

@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
+from ._construct import sin2_min_angle
 from ._curves import PYTHON_KIND, point
 from ._topo import find_sub, vindex
 
@@ -35,22 +36,6 @@ _DIRS = np.array([(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0),
 
 
 @njit(cache=True, inline="always")
-def _q(ax, ay, bx, by, cx, cy):
-    """sin^2 of the smallest angle of abc, or -1 if abc is not counter-clockwise (in floats)."""
-    cross = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    if cross <= 0.0:
-        return -1.0
-    la = (bx - cx) ** 2 + (by - cy) ** 2
-    lb = (ax - cx) ** 2 + (ay - cy) ** 2
-    lc = (ax - bx) ** 2 + (ay - by) ** 2
-    if la <= lb and la <= lc:
-        return cross * cross / (lb * lc)
-    if lb <= lc:
-        return cross * cross / (la * lc)
-    return cross * cross / (la * lb)
-
-
-@njit(cache=True, inline="always")
 def _star_q(xy, link, dom, n, x, y, floor=-2.0):
     """Smallest sin^2-angle of the star of a point at (x, y) (triangles (v, link[i],
     link[i + 1]), ``link[n] = link[0]``) over the triangles with ``dom[i]``; stops early
@@ -58,7 +43,8 @@ def _star_q(xy, link, dom, n, x, y, floor=-2.0):
     m = 2.0
     for i in range(n):
         if dom[i]:
-            q = _q(x, y, xy[link[i], 0], xy[link[i], 1], xy[link[i + 1], 0], xy[link[i + 1], 1])
+            q = sin2_min_angle(x, y, xy[link[i], 0], xy[link[i], 1],
+                               xy[link[i + 1], 0], xy[link[i + 1], 1])
             if q < m:
                 m = q
                 if m <= floor:
@@ -393,7 +379,7 @@ def candidates(xy, tri, treg, n_in, nv, nt, target_q):
         a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
         if a < 0 or b < 0 or c < 0 or treg[t] < 0 or a >= nv or b >= nv or c >= nv:
             continue
-        if _q(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) < target_q:
+        if sin2_min_angle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) < target_q:
             todo[a] = True
             todo[b] = True
             todo[c] = True

@@ -22,26 +22,9 @@ from numba import njit
 
 from ..engine._insert import cavity, locate
 from ..engine._predicates import indiametral
+from ._construct import circumcenter, shortest_edge, sin2_min_angle
 
 N_CAND = 6  # candidates on the bisector
-
-
-@njit(cache=True, inline="always")
-def _sin2_min(ax, ay, bx, by, cx, cy):
-    """sin^2 of the smallest angle of triangle abc (0 if degenerate or clockwise)."""
-    cross = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    if cross <= 0.0:
-        return 0.0
-    lab = (ax - bx) ** 2 + (ay - by) ** 2
-    lbc = (bx - cx) ** 2 + (by - cy) ** 2
-    lca = (cx - ax) ** 2 + (cy - ay) ** 2
-    if lab <= lbc and lab <= lca:
-        prod = lbc * lca
-    elif lbc <= lca:
-        prod = lab * lca
-    else:
-        prod = lab * lbc
-    return cross * cross / prod
 
 
 @njit(cache=True, inline="always")
@@ -79,25 +62,10 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
     ``b2`` is B^2 (the admissible squared distance per squared shortest edge), ``sin2`` is
     sin^2(kappa). Uses and advances ``cnt[stamp_slot]`` for the cavity marks.
     """
-    lab = (ax - bx) ** 2 + (ay - by) ** 2
-    lbc = (bx - cx) ** 2 + (by - cy) ** 2
-    lca = (cx - ax) ** 2 + (cy - ay) ** 2
-    if lab <= lbc and lab <= lca:
-        px, py, qx, qy, l2 = ax, ay, bx, by, lab
-    elif lbc <= lca:
-        px, py, qx, qy, l2 = bx, by, cx, cy, lbc
-    else:
-        px, py, qx, qy, l2 = cx, cy, ax, ay, lca
-    # the circumcentre, relative to a
-    ux, uy = bx - ax, by - ay
-    vx, vy = cx - ax, cy - ay
-    d = 2.0 * (ux * vy - uy * vx)
-    if d == 0.0:
-        return 0.0, 0.0, False
-    b2u = ux * ux + uy * uy
-    c2v = vx * vx + vy * vy
-    ox = ax + (vy * b2u - uy * c2v) / d
-    oy = ay + (ux * c2v - vx * b2u) / d
+    px, py, qx, qy, l2 = shortest_edge(ax, ay, bx, by, cx, cy)
+    if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0.0:
+        return 0.0, 0.0, False  # degenerate: no circumcentre
+    ox, oy = circumcenter(ax, ay, bx, by, cx, cy)
     mx = 0.5 * (px + qx)
     my = 0.5 * (py + qy)
     dx = ox - mx
@@ -146,7 +114,7 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
                 if dd < need2 or (e0 < n_in and bd2[e0] > 0.0 and dd < bd2[e0]):
                     ok = False
                     break
-                s2 = _sin2_min(x0, y0, x1, y1, x, y)
+                s2 = sin2_min_angle(x0, y0, x1, y1, x, y)
                 if s2 < score:
                     score = s2
             if not ok:

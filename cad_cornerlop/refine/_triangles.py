@@ -18,8 +18,8 @@ from numba import njit
 
 from ..engine._insert import cavity, fill_cavity, locate
 from . import _state as S
-from ._construct import bad_bucket, steiner_point
-from ._steiner import _sin2_min, cavity_encroaches, optimal_point
+from ._construct import bad_bucket, sin2_min_angle, steiner_point
+from ._steiner import cavity_encroaches, optimal_point
 
 EMPTY = 0  # the bad-triangle queue is empty
 STOP = 1  # capacity, cap or budget: the caller decides
@@ -102,7 +102,7 @@ def queue_pop(qe, qn, qhead, tq, cnt):
 @njit(cache=True, inline="always")
 def _skinny(ax, ay, bx, by, cx, cy, sin2):
     """Has triangle abc an angle below kappa (not only too large an area)?"""
-    return _sin2_min(ax, ay, bx, by, cx, cy) < sin2
+    return sin2_min_angle(ax, ay, bx, by, cx, cy) < sin2
 
 
 @njit(cache=True)
