@@ -671,13 +671,19 @@ def mark_all_dirty(st):
             push_dirty(st, t)
 
 
+@njit(cache=True, inline="always")
+def _queue_subcurves(st):
+    """Queue every live subcurve for the encroachment test."""
+    for s in range(st.cnt[S.NS]):
+        if st.sc[s] >= 0:
+            push_sub(st, s)
+
+
 @njit(cache=True)
 def requeue_all(st):
     """Queue every live subcurve for the encroachment test and every bad triangle (after
     smoothing moved points); returns how many triangles are queued."""
-    for s in range(st.cnt[S.NS]):
-        if st.sc[s] >= 0:
-            push_sub(st, s)
+    _queue_subcurves(st)
     return requeue_bad(st)
 
 
@@ -699,9 +705,7 @@ def requeue_skipped(st):
 def requeue_some(st, ts):
     """Queue every live subcurve and the bad triangles among slots ``ts`` (the ones smoothing
     rewrote); returns how many triangles are queued."""
-    for s in range(st.cnt[S.NS]):
-        if st.sc[s] >= 0:
-            push_sub(st, s)
+    _queue_subcurves(st)
     for t in ts:
         bk = tri_bucket(st, t)
         if bk >= 0:
