@@ -57,6 +57,7 @@ def mesh(
     lop_angle: float = 90.0,
     ball_arcs: bool = False,
     smooth: int = 0,
+    coarsen: bool = False,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -97,6 +98,9 @@ def mesh(
         Section 6's large-angle fix: pseudo-input arcs around every lopped ball.
     smooth : int
         Sweeps of angle smoothing after the refinement (0: none); see :class:`Options`.
+    coarsen : bool
+        Remove the Steiner points the finished mesh does not need (kappa, the area bounds
+        and Lemma 6 still hold); see :class:`Options`.
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional
@@ -134,6 +138,7 @@ def mesh(
         lop_angle=float(lop_angle),
         ball_arcs=bool(ball_arcs),
         smooth=smooth,
+        coarsen=coarsen,
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

@@ -76,6 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "--min-angle 34 --smooth 6 gives ~38 deg minimum on uniform meshes")
     m.add_argument("--steiner", choices=("offcenter", "optimal"), default="offcenter",
                    help="rule-13 point: off-centre, or the locally optimal bisector point")
+    m.add_argument("--coarsen", action="store_true",
+                   help="remove the Steiner points the finished mesh does not need (fewer points, "
+                        "same guarantees)")
     m.add_argument("--ball-arcs", action="store_true",
                    help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
     m.add_argument("--max-points", type=int, metavar="N", help="point cap")
@@ -224,7 +227,7 @@ def _mesh_options(args):
     opts = dict(min_angle=args.min_angle, max_area=args.max_area, beta=args.beta, tau=args.tau,
                 lop_angle=args.lop_angle, ball_arcs=args.ball_arcs, smooth=args.smooth,
                 offcenter_angle=args.offcenter_angle, steiner=args.steiner,
-                max_points=args.max_points)
+                coarsen=args.coarsen, max_points=args.max_points)
     if args.size is not None:
         h = float(args.size)
         opts["size"] = lambda x, y: h

@@ -6,6 +6,8 @@ import math
 import operator
 from dataclasses import dataclass, field
 
+import numpy as np
+
 #: The minimum angle Pav & Walkington prove for straight input away from small input angles:
 #: arcsin(1 / (2 sqrt 2)) ~ 20.705 degrees (Theorem 1 with eta = mu = 1, zeta = sqrt 2).
 PROVEN_MIN_ANGLE = math.degrees(math.asin(1.0 / (2.0 * math.sqrt(2.0))))
@@ -73,6 +75,13 @@ class Options:
         boundary (pieces of at most 60 degrees, kept free of points like a curve; retired
         when the ball shrinks, their points staying). Fewer large angles next to small input
         angles, for some more points. Off by default (Algorithm 1 as analysed).
+    coarsen : bool
+        After refinement (and smoothing), remove the Steiner points the mesh does not need:
+        a point goes if the Delaunay triangulation without it still meets kappa and the area
+        bounds everywhere it changed, and, for a point inside a curve, the merged subcurve is
+        still a mesh edge with an empty closed diametral disk. Lemma 6 holds for the result
+        (every other triangle and subcurve is unchanged). Fewer points (5-20% on Triangle's
+        examples) for one more pass over them; off by default (Algorithm 1's output as is).
     """
 
     min_angle: float = PROVEN_MIN_ANGLE
@@ -90,6 +99,7 @@ class Options:
     lop_angle: float = 90.0
     ball_arcs: bool = False
     smooth: int = 0
+    coarsen: bool = False
 
     def __post_init__(self):
         from .errors import InputError
@@ -123,6 +133,9 @@ class Options:
             raise InputError(f"offcenter_angle must be in (0, 60) degrees, got {self.offcenter_angle}")
         if self.steiner not in ("offcenter", "optimal"):
             raise InputError(f"steiner must be 'offcenter' or 'optimal', got {self.steiner!r}")
+        if not isinstance(self.coarsen, (bool, np.bool_)):
+            raise InputError(f"coarsen must be True or False, got {self.coarsen!r}")
+        object.__setattr__(self, "coarsen", bool(self.coarsen))
         if self.size is not None and not callable(self.size):
             raise InputError("size must be a callable size(x, y) -> h")
         if self.max_points is not None and self.max_points < 3:

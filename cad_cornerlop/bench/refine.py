@@ -34,14 +34,19 @@ def _best(f, repeat):
     return best, out
 
 
-def _min_angle(points, tri):
+def _smallest_angles(points, tri):
+    """Smallest angle of each triangle, degrees."""
     p = points[tri][:, :, :2]
     e = [p[:, (i + 2) % 3] - p[:, (i + 1) % 3] for i in range(3)]
     ang = []
     for i in range(3):
         u, v = -e[(i + 1) % 3], e[(i + 2) % 3]
         ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), (u * v).sum(1))))
-    return float(np.min(ang))
+    return np.min(ang, axis=0)
+
+
+def _min_angle(points, tri):
+    return float(_smallest_angles(points, tri).min())
 
 
 def square_with_polygon_hole(n=256):
@@ -82,42 +87,54 @@ def _ours_prcc(d):
     return PRCC.from_curves(curves, holes=holes)
 
 
+#: The configurations the count benchmark runs: name -> mesh options.
+COUNT_CONFIGS = {
+    "ours": {},  # Algorithm 1 as analysed
+    "coarsen": dict(coarsen=True),
+    "lop60": dict(lop_angle=60.0),
+    "optimal": dict(steiner="optimal"),
+    "lean": dict(lop_angle=60.0, steiner="optimal", coarsen=True),
+}
+
+
+def _below(points, tri, kappa):
+    return int((_smallest_angles(points, tri) < kappa - 1e-9).sum())
+
+
 def bench_counts(repeat):
-    """Points at the same minimum angle: ours (Algorithm 1, and with lop_angle=60) against
-    Triangle (-q: constrained, diametral lenses, no guarantee next to small input angles) and
-    Triangle -D (conforming Delaunay, diametral circles: the same output contract as ours)."""
+    """Points at the same minimum angle: ours (Algorithm 1; with coarsening; lop_angle=60;
+    optimal points; all three: "lean") against Triangle (-q: constrained, no guarantee next to
+    small input angles) and Triangle -D (conforming Delaunay, diametral circles: the same output
+    contract as ours). ``below``: triangles under the angle in Triangle's meshes (ours: only
+    within 2 d(p) of a lopped corner, Lemma 6(2))."""
     import triangle
 
     from ..options import Options
     from ..refine.driver import refine
 
+    names = list(COUNT_CONFIGS)
     print("\n== point counts at the same minimum angle (no size limit) ==")
-    print(f"{'input':26s} {'angle':>5s} {'ours':>6s} {'lop60':>6s} {'opt':>6s} {'Tri':>6s} {'Tri-D':>6s} "
-          f"{'/Tri':>6s} {'/Tri-D':>6s} {'60/Tri':>6s} {'60/D':>6s}  min angle ours/lop60/Tri/Tri-D")
-    logs = {k: [] for k in ("tri", "triD", "tri60", "triD60", "triO", "triDO")}
+    print(f"{'input':26s} {'angle':>5s} " + " ".join(f"{n:>7s}" for n in names)
+          + f" {'Tri':>6s} {'Tri-D':>6s}  below Tri/Tri-D")
+    logs = {(n, peer): [] for n in names for peer in ("Tri", "Tri-D")}
     for name, d in _straight_inputs().items():
         prcc = _ours_prcc(d)
+        tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
         for q in (PROVEN, 30.0):
-            m = refine(prcc, Options(min_angle=q))
-            m60 = refine(prcc, Options(min_angle=q, lop_angle=60.0))
-            mo = refine(prcc, Options(min_angle=q, steiner="optimal"))
-            tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
+            counts = {n: refine(prcc, Options(min_angle=q, **kw)).n_points for n, kw in COUNT_CONFIGS.items()}
             r = triangle.triangulate(tin, f"pq{q:.4f}")
             rd = triangle.triangulate(tin, f"pDq{q:.4f}")
             nt, nd = len(r["vertices"]), len(rd["vertices"])
-            for k, num, den in (("tri", m.n_points, nt), ("triD", m.n_points, nd),
-                                ("tri60", m60.n_points, nt), ("triD60", m60.n_points, nd),
-                                ("triO", mo.n_points, nt), ("triDO", mo.n_points, nd)):
-                logs[k].append(math.log(num / den))
-            print(f"{name:26s} {q:5.1f} {m.n_points:6d} {m60.n_points:6d} {mo.n_points:6d} {nt:6d} {nd:6d} "
-                  f"{m.n_points / nt:6.3f} {m.n_points / nd:6.3f} {m60.n_points / nt:6.3f} "
-                  f"{m60.n_points / nd:6.3f}  {m.angles().min():5.2f}/{m60.angles().min():5.2f}/"
-                  f"{_min_angle(r['vertices'], r['triangles']):5.2f}/"
-                  f"{_min_angle(rd['vertices'], rd['triangles']):5.2f}")
-    g = {k: math.exp(np.mean(v)) for k, v in logs.items()}
-    print(f"geometric means: ours/Triangle {g['tri']:.3f}, ours/Triangle -D {g['triD']:.3f}, "
-          f"lop60/Triangle {g['tri60']:.3f}, lop60/Triangle -D {g['triD60']:.3f}, "
-          f"optimal/Triangle {g['triO']:.3f}, optimal/Triangle -D {g['triDO']:.3f}")
+            for n in names:
+                logs[(n, "Tri")].append(math.log(counts[n] / nt))
+                logs[(n, "Tri-D")].append(math.log(counts[n] / nd))
+            print(f"{name:26s} {q:5.1f} " + " ".join(f"{counts[n]:7d}" for n in names)
+                  + f" {nt:6d} {nd:6d}  {_below(r['vertices'], r['triangles'], q):5d}/"
+                  f"{_below(rd['vertices'], rd['triangles'], q):d}")
+    print("geometric means of the ratios:")
+    for n in names:
+        print(f"  {n:8s} /Triangle {math.exp(np.mean(logs[(n, 'Tri')])):.3f}   "
+              f"/Triangle -D {math.exp(np.mean(logs[(n, 'Tri-D')])):.3f}   {COUNT_CONFIGS[n] or 'Algorithm 1'}")
 
 
 def bench_arcs(repeat):

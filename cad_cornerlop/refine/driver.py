@@ -293,6 +293,10 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
         st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
+        removed = None
+        if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
+            st, status, removed = _coarsen(st, status, opts, regmax, margin, work, progress, est,
+                                           acute)
         for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
@@ -310,7 +314,8 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
             if int(st.cnt[S.NV]) == nv0:
                 break
-        mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
+        mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE,
+                        removed=removed)
     finally:
         _curves.PY_CURVES[:] = []
     if status != K.DONE:
@@ -318,6 +323,31 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     if CHECK_EVERY_MESH:
         mesh.verify()
     return mesh
+
+
+#: Coarsening passes over the Steiner points (a removal can free a neighbour's).
+_COARSEN_PASSES = 3
+
+
+def _coarsen(st, status, opts, regmax, margin, work, progress, est, acute):
+    """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``). With a size
+    function the rounds then check every triangle exactly at its centroid, as after the
+    refinement, and refine again where the grid let a removal through."""
+    from . import _coarsen as C
+
+    removed = np.zeros(len(st.xy), np.bool_)
+    sin2k = math.sin(math.radians(opts.min_angle)) ** 2
+    balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
+    C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed)
+    if opts.size is not None:
+        nv0 = int(st.cnt[S.NV])
+        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
+                             int(st.cnt[S.QT_DROP]))
+        if int(st.cnt[S.NV]) > nv0:
+            grown = np.zeros(len(st.xy), np.bool_)
+            grown[: len(removed)] = removed[: len(grown)]
+            removed = grown
+    return st, status, removed
 
 
 _GRID = 384
@@ -363,7 +393,7 @@ def _apply_size(st, size, regmax) -> int:
     return int(K.requeue_bad(st))
 
 
-def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
+def _to_mesh(st, pr, prcc, parent, acute, opts, completed, removed=None) -> Mesh:
     nv, nt, ns = (int(st.cnt[i]) for i in (S.NV, S.NT, S.NS))
     tri = st.tri[:nt]
     # (column by column: numpy's min over an axis of length 3 is ~10x slower)
@@ -372,12 +402,22 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
     real = np.flatnonzero((sc >= 0) & (sc < st.cnt[S.NC_REAL]))  # not Section 6's arcs
     sc = sc[real]
     edges = np.stack([st.sa[real], st.sb[real]], axis=1)
+    points = st.xy[:nv]
+    n_removed = 0
+    if removed is not None and removed[:nv].any():
+        # coarsening took points out: renumber the rest (input points come first and stay)
+        alive = ~removed[:nv]
+        n_removed = int(nv - alive.sum())
+        new_id = np.cumsum(alive) - 1
+        points = points[alive]
+        tri = np.where(tri >= 0, new_id[np.maximum(tri, 0)], -1)
+        edges = new_id[edges]
     sta, stb = st.sta[real], st.stb[real]
     order = np.lexsort((sta, sc))
     lopped = np.flatnonzero(acute & (st.bd2 > 0))
     src = np.asarray(getattr(prcc, "source", np.arange(len(prcc.curves))), np.int64)
     return Mesh(
-        points=st.xy[:nv].copy(),
+        points=points.copy(),
         triangles=tri[keep].copy(),
         regions=st.treg[:nt][keep].copy(),
         edges=edges[order],
@@ -400,5 +440,6 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
             "skipped_numeric": int(st.cnt[S.N_SKIP_OTHER]),
             "ball_arc_points": int(st.cnt[S.N_ARC_POINT]),
             "ball_arcs_retired": int(st.cnt[S.N_ARC_RETIRE]),
+            "coarsened": n_removed,
         },
     )

@@ -1,0 +1,371 @@
+"""Coarsening (``coarsen=True``): remove the Steiner points the finished mesh does not need.
+
+After refinement every Steiner point is tried once per pass, newest first. Removing a point v
+from the Delaunay triangulation leaves its star polygon (the link of v), which is filled with
+the Delaunay triangulation of the link (Devillers' ears: a convex ear of the polygon whose
+circumcircle holds no link vertex, exact ``orient2d`` / ``incircle``). The removal is kept only
+if the mesh still satisfies everything :func:`cad_cornerlop.verify.verify` checks:
+
+- every new triangle inside the domain has all angles >= kappa, or lies within 2 d(p) of a
+  lopped input point p (Lemma 6(2)), and fits its area bound (the region's max area, the size
+  function at its centroid, and the old star's smallest bound);
+- a point inside a curve (between subcurves a-v and v-b of the same curve) is removed only if
+  the merged chord a-b is an edge of the new triangulation, no longer than the curve allows,
+  and its closed diametral disk holds no vertex (both apices tested, Lemma 6(1));
+- a point on the convex hull only if it lies on the hull edge that replaces it (a straight
+  outer boundary);
+- input points, points on pseudo-input ball arcs (Section 6) and points where three or more
+  subcurves meet are never removed.
+
+Removing a point cannot put a vertex into a ball or a diametral disk, so every other subcurve
+stays a Gabriel edge and every other triangle is unchanged. The freed triangle slots become
+dead ghosts (``tri = -1``, region OUTSIDE) and the removed vertices get ``vtri = -1``; the
+driver compacts the vertex ids when it builds the Mesh.
+"""
+
+import numpy as np
+from numba import njit
+
+from ..engine._predicates import incircle, indiametral, orient2d
+from . import _state as S
+from ._construct import sin2_min_angle
+from ._triangles import grid_area
+from ._topo import inc_add, inc_remove, vindex
+
+#: Largest star handled (a larger one is left alone).
+MAXK = 48
+
+
+@njit(cache=True)
+def _star(tri, nbr, vtri, v, T, L):
+    """Triangles around v counter-clockwise, T[i] = (v, L[i], L[i+1]); returns k or -1."""
+    t0 = vtri[v]
+    if t0 < 0:
+        return -1
+    t = t0
+    k = 0
+    while True:
+        j = vindex(tri, t, v)
+        if j < 0 or k >= MAXK:
+            return -1
+        T[k] = t
+        L[k] = tri[t, (j + 1) % 3]
+        k += 1
+        t = nbr[t, (j + 1) % 3]
+        if t == t0:
+            return k
+
+
+@njit(cache=True)
+def _ears(xy, P, m, out):
+    """Delaunay triangulation of the simple CCW polygon P[:m] by ears; ``out[:m-2]`` gets the
+    triangles. Every ear is checked against all m polygon vertices. Returns False if stuck."""
+    nxt = np.empty(m, np.int64)
+    prv = np.empty(m, np.int64)
+    for i in range(m):
+        nxt[i] = (i + 1) % m
+        prv[i] = (i - 1) % m
+    left = m
+    i = 0
+    nout = 0
+    tries = 0
+    while left > 3:
+        p = prv[i]
+        n = nxt[i]
+        a, b, c = P[p], P[i], P[n]
+        ok = orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) > 0.0
+        if ok:
+            for j in range(m):
+                w = P[j]
+                if w == a or w == b or w == c:
+                    continue
+                if incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1],
+                            xy[w, 0], xy[w, 1]) > 0.0:
+                    ok = False
+                    break
+        if ok:
+            out[nout, 0] = a
+            out[nout, 1] = b
+            out[nout, 2] = c
+            nout += 1
+            nxt[p] = n
+            prv[n] = p
+            left -= 1
+            i = n
+            tries = 0
+        else:
+            i = nxt[i]
+            tries += 1
+            if tries > left:
+                return False
+    p = prv[i]
+    n = nxt[i]
+    a, b, c = P[p], P[i], P[n]
+    if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) <= 0.0:
+        return False
+    out[nout, 0] = a
+    out[nout, 1] = b
+    out[nout, 2] = c
+    return True
+
+
+@njit(cache=True)
+def _has_edge(nt, a, b):
+    for q in range(len(nt)):
+        for e in range(3):
+            if nt[q, e] == a and nt[q, (e + 1) % 3] == b:
+                return q
+    return -1
+
+
+@njit(cache=True)
+def _explained(st, balls, x, y, z):
+    """Whether triangle xyz lies within 2 d(p) of a lopped input point p (Lemma 6(2))."""
+    xy = st.xy
+    for p in balls:
+        r2 = 4.0 * st.bd2[p]
+        ok = True
+        for w in (x, y, z):
+            if (xy[w, 0] - xy[p, 0]) ** 2 + (xy[w, 1] - xy[p, 1]) ** 2 > r2:
+                ok = False
+                break
+        if ok:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
+    """Remove vertex v if the mesh keeps its guarantees; True if removed."""
+    tri, nbr, xy = st.tri, st.nbr, st.xy
+    k = _star(tri, nbr, st.vtri, v, T, L)
+    if k < 3:
+        return False
+    # the subcurves at v: none, or exactly s1 = a -> v and s2 = v -> b on one curve
+    s1 = -1
+    s2 = -1
+    r = st.vinc[v]
+    nrec = 0
+    while r >= 0:
+        nrec += 1
+        if (r & 1) == 1:
+            s1 = r >> 1
+        else:
+            s2 = r >> 1
+        r = st.inext[r]
+    on_curve = nrec > 0
+    if on_curve:
+        if nrec != 2 or s1 < 0 or s2 < 0 or st.sc[s1] != st.sc[s2]:
+            return False
+        if st.sc[s1] >= st.cnt[S.NC_REAL]:
+            return False
+    a = st.sa[s1] if on_curve else -1
+    b = st.sb[s2] if on_curve else -1
+    # the link; on the convex hull the ghost vertex is rotated to the end
+    g = -1
+    for i in range(k):
+        if L[i] < 0:
+            if g >= 0:
+                return False
+            g = i
+    amin = np.inf
+    reg0 = S.UNKNOWN
+    for i in range(k):
+        t = T[i]
+        if tri[t, 0] >= 0 and tri[t, 1] >= 0 and tri[t, 2] >= 0:
+            amin = min(amin, st.tmax[t])
+            if not on_curve:
+                if reg0 == S.UNKNOWN:
+                    reg0 = st.treg[t]
+                elif st.treg[t] != reg0:
+                    return False
+    if not on_curve:
+        # k - 2 triangles replace k: one has at least the mean area, so a star already fuller
+        # than (k - 2) times the bound cannot lose its point (most stars of a size-driven mesh)
+        if reg0 < 0:
+            return False
+        star = 0.0
+        for i in range(k):
+            t = T[i]
+            x, y, z = tri[t, 0], tri[t, 1], tri[t, 2]
+            star += (xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1]) - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0])
+        if 0.5 * star > (k - 2) * min(amin, st.regmax[reg0]) * (1.0 + 1e-9):
+            return False
+    m = k if g < 0 else k - 1
+    if m < 3:
+        return False
+    for i in range(m):
+        P[i] = L[(g + 1 + i) % k] if g >= 0 else L[i]
+    if g >= 0:
+        # v must lie on the hull edge P[m-1] -> P[0] that replaces it, the rest strictly inside
+        if not on_curve:
+            return False
+        u, w = P[m - 1], P[0]
+        if orient2d(xy[u, 0], xy[u, 1], xy[v, 0], xy[v, 1], xy[w, 0], xy[w, 1]) != 0.0:
+            return False
+        if not ((u == a and w == b) or (u == b and w == a)):
+            return False
+    if not _ears(xy, P, m, nt):
+        return False
+    nn = m - 2
+    if g >= 0:  # the hull edge P[0] -> P[m-1] gets one ghost (outside on its left)
+        nt[nn, 0] = P[0]
+        nt[nn, 1] = P[m - 1]
+        nt[nn, 2] = -1
+        nn += 1
+    # regions of the new triangles
+    if on_curve:
+        qa = _has_edge(nt[:nn], a, b)
+        qb = _has_edge(nt[:nn], b, a)
+        if qa < 0 and qb < 0:
+            return False
+        c = st.sc[s1]
+        for q in range(nn):
+            nreg[q] = S.UNKNOWN
+        if qa >= 0:
+            nreg[qa] = st.cleft[c]
+        if qb >= 0:
+            nreg[qb] = st.cright[c]
+        # flood over the new triangles, never across a-b
+        for _ in range(nn):
+            changed = False
+            for q in range(nn):
+                if nreg[q] != S.UNKNOWN:
+                    continue
+                for e in range(3):
+                    x, y = nt[q, e], nt[q, (e + 1) % 3]
+                    if (x == a and y == b) or (x == b and y == a):
+                        continue
+                    o = _has_edge(nt[:nn], y, x)
+                    if o >= 0 and nreg[o] != S.UNKNOWN:
+                        nreg[q] = nreg[o]
+                        changed = True
+                        break
+            if not changed:
+                break
+        # the merged subcurve: short enough, closed diametral disk empty (both apices)
+        ax, ay, bx, by = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1]
+        if (ax - bx) ** 2 + (ay - by) ** 2 > st.cmaxlen2[c]:
+            return False
+        for q in (qa, qb):
+            if q < 0:
+                continue
+            for e in range(3):
+                w = nt[q, e]
+                if w >= 0 and w != a and w != b and indiametral(ax, ay, bx, by, xy[w, 0], xy[w, 1]) <= 0.0:
+                    return False
+    else:
+        for q in range(nn):
+            nreg[q] = reg0
+    for q in range(nn):
+        x, y, z = nt[q, 0], nt[q, 1], nt[q, 2]
+        if x < 0 or y < 0 or z < 0:
+            nreg[q] = S.OUTSIDE
+            continue
+        if nreg[q] == S.UNKNOWN:
+            return False
+        if nreg[q] < 0:
+            continue
+        s2m = sin2_min_angle(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1])
+        if s2m < sin2k and not _explained(st, balls, x, y, z):
+            return False
+        area = 0.5 * ((xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1])
+                      - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0]))
+        amax[q] = min(amin, st.regmax[nreg[q]],
+                      grid_area(st.hgrid, st.hpar, (xy[x, 0] + xy[y, 0] + xy[z, 0]) / 3.0,
+                                (xy[x, 1] + xy[y, 1] + xy[z, 1]) / 3.0))
+        if area > amax[q]:
+            return False
+    # neighbours: a link edge L[i] -> L[i+1] faces the old outer triangle, others pair up
+    for q in range(nn):
+        for e in range(3):
+            x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
+            found = -1
+            for i in range(k):
+                if L[i] == x and L[(i + 1) % k] == y:
+                    t = T[i]
+                    found = nbr[t, vindex(tri, t, v)]
+                    nnb[q, e] = -2 - found  # outer triangle, encoded
+                    break
+            if found < 0:
+                o = _has_edge(nt[:nn], y, x)
+                if o < 0:
+                    return False
+                nnb[q, e] = o
+    # commit: new triangles in T[:nn]; the two spare slots die
+    for q in range(nn):
+        t = T[q]
+        for e in range(3):
+            tri[t, e] = nt[q, e]
+    for q in range(nn):
+        t = T[q]
+        for e in range(3):
+            o = nnb[q, e]
+            if o >= 0:
+                nbr[t, e] = T[o]
+            else:
+                u = -2 - o
+                nbr[t, e] = u
+                x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
+                for f in range(3):  # u's edge y -> x now faces t
+                    if tri[u, (f + 1) % 3] == y and tri[u, (f + 2) % 3] == x:
+                        nbr[u, f] = t
+        st.treg[t] = nreg[q]
+        st.tmax[t] = amax[q] if nreg[q] >= 0 else np.inf
+        if nt[q, 0] >= 0 and nt[q, 1] >= 0 and nt[q, 2] >= 0:
+            for e in range(3):
+                st.vtri[nt[q, e]] = t
+    for i in range(nn, k):
+        t = T[i]
+        for e in range(3):
+            tri[t, e] = -1
+            nbr[t, e] = -1
+        st.treg[t] = S.OUTSIDE
+        st.tq[t] = 0
+    st.vtri[v] = -1
+    for i in range(k):
+        if L[i] >= 0:
+            todo[L[i]] = True
+    if on_curve:  # s1 becomes a -> b, s2 dies
+        inc_remove(st.vinc, st.inext, v, s1, 1)
+        inc_remove(st.vinc, st.inext, v, s2, 0)
+        inc_remove(st.vinc, st.inext, b, s2, 1)
+        st.sb[s1] = b
+        st.stb[s1] = st.stb[s2]
+        inc_add(st.vinc, st.inext, b, s1, 1)
+        st.sc[s2] = -1
+        st.sa[s2] = -1
+        st.sb[s2] = -1
+    return True
+
+
+@njit(cache=True)
+def coarsen(st, sin2k, balls, passes, removed):
+    """Up to ``passes`` sweeps over the Steiner points, newest first (after the first, over
+    the neighbours of the points the previous sweep removed); ``removed[v]`` is set
+    for every point taken out. ``balls``: the lopped input points (a new triangle below kappa
+    within 2 d(p) of one is allowed, as Lemma 6(2) allows it). Returns how many were removed."""
+    T = np.empty(MAXK, np.int64)
+    L = np.empty(MAXK, np.int64)
+    P = np.empty(MAXK, np.int64)
+    nt = np.empty((MAXK, 3), np.int64)
+    nreg = np.empty(MAXK, np.int64)
+    nnb = np.empty((MAXK, 3), np.int64)
+    amax = np.empty(MAXK, np.float64)
+    n_in = st.cnt[S.N_IN]
+    nv = st.cnt[S.NV]
+    todo = np.ones(nv, np.bool_)  # cleared when tried, set again when a neighbour goes
+    total = 0
+    for _ in range(passes):
+        got = 0
+        for v in range(nv - 1, n_in - 1, -1):
+            if removed[v] or not todo[v]:
+                continue
+            todo[v] = False
+            if _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
+                removed[v] = True
+                got += 1
+        total += got
+        if got == 0:
+            break
+    return total
