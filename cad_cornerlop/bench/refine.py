@@ -73,18 +73,17 @@ def _straight_inputs():
 
 
 def _ours_prcc(d):
-    """The PRCC of a Triangle input dict (vertices, segments, holes)."""
+    """The PRCC of a Triangle input dict (vertices, segments, holes); vertices on no segment
+    are isolated input points, as Triangle keeps them (face.poly has two)."""
     from ..curves import Line
     from ..prcc import PRCC
 
     v = np.asarray(d["vertices"], float)
     segs = np.asarray(d["segments"], int)
-    used = np.unique(segs)
-    remap = -np.ones(len(v), int)
-    remap[used] = np.arange(len(used))
+    free = np.setdiff1d(np.arange(len(v)), np.unique(segs))
     curves = [Line(v[a], v[b]) for a, b in segs]
     holes = [tuple(h) for h in d.get("holes", np.zeros((0, 2)))]
-    return PRCC.from_curves(curves, holes=holes)
+    return PRCC.from_curves(curves, points=v[free], holes=holes)
 
 
 #: The configurations the count benchmark runs: name -> mesh options.
