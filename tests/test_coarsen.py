@@ -46,19 +46,20 @@ def _same_input_points(plain, fewer):
 @pytest.mark.parametrize("kappa", [cl.PROVEN_MIN_ANGLE, 30.0])
 def test_triangle_examples_lose_points_and_keep_lemma_6(name, kappa):
     """Triangle's own examples: fewer points, the same input points and balls, nothing below
-    kappa that Lemma 6(2) does not explain, and the removal count matches."""
+    kappa that Lemma 6(2) does not explain, and the points add up: input + every point a rule
+    added (the repairs after the relaxing smoothing included) - the removed ones."""
     prcc = _ours_prcc(triangle.get_data(name))
     plain = refine(prcc, Options(min_angle=kappa))
     fewer = refine(prcc, Options(min_angle=kappa, coarsen=True))
     assert fewer.n_points < plain.n_points
-    assert fewer.stats["coarsened"] == plain.n_points - fewer.n_points
-    assert plain.stats["coarsened"] == 0
+    assert plain.stats["coarsened"] == 0 and fewer.stats["coarsened"] >= plain.n_points - fewer.n_points
+    for m in (plain, fewer):
+        st = m.stats
+        added = st["ball_splits"] + st["curve_splits"] + st["steiner_triangle"] + st["ball_arc_points"]
+        assert m.n_points == m.n_input + added - st["coarsened"]
     _same_input_points(plain, fewer)
     q = fewer.quality()
     assert len(q.unexplained) == 0
-    # removed points are Steiner points: every surviving Steiner point was in the plain mesh
-    old = {tuple(p) for p in plain.points[plain.n_input:]}
-    assert all(tuple(p) in old for p in fewer.points[fewer.n_input:])
     # the same domain: the areas add up to the same total (straight boundary)
     assert math.isclose(_areas(fewer).sum(), _areas(plain).sum(), rel_tol=1e-12)
 

@@ -1,14 +1,16 @@
 """Coarsening (``coarsen=True``): remove the Steiner points the finished mesh does not need.
 
-After refinement every Steiner point is tried once per pass, newest first. Removing a point v
-from the Delaunay triangulation leaves its star polygon (the link of v), which is filled with
+After refinement every Steiner point is tried, newest first, then again the neighbours of the
+points removed (up to three sweeps). Removing a point v from the Delaunay triangulation leaves
+its star polygon (the link of v), which is filled with
 the Delaunay triangulation of the link (Devillers' ears: a convex ear of the polygon whose
 circumcircle holds no link vertex, exact ``orient2d`` / ``incircle``). The removal is kept only
 if the mesh still satisfies everything :func:`cad_cornerlop.verify.verify` checks:
 
-- every new triangle inside the domain has all angles >= kappa, or lies within 2 d(p) of a
-  lopped input point p (Lemma 6(2)), and fits its area bound (the region's max area, the size
-  function at its centroid, and the old star's smallest bound);
+- every new triangle inside the domain has all angles >= kappa, or its circumcentre lies in a
+  ball B(q) (step 13 as the paper states it leaves such a triangle alone, and Lemma 6(2)
+  explains it), and fits its area bound (the region's max area, the size function at its
+  centroid, and the old star's smallest bound);
 - a point inside a curve (between subcurves a-v and v-b of the same curve) is removed only if
   the merged chord a-b is an edge of the new triangulation, no longer than the curve allows,
   and its closed diametral disk holds no vertex (both apices tested, Lemma 6(1));
@@ -21,6 +23,9 @@ Removing a point cannot put a vertex into a ball or a diametral disk, so every o
 stays a Gabriel edge and every other triangle is unchanged. The freed triangle slots become
 dead ghosts (``tri = -1``, region OUTSIDE) and the removed vertices get ``vtri = -1``; the
 driver compacts the vertex ids when it builds the Mesh.
+
+The driver (``refine``) runs this up to three times, with three sweeps of angle smoothing and
+the repair by rules 11-13 in between: stars the smoothing relaxed have room for more removals.
 """
 
 import numpy as np
@@ -28,7 +33,7 @@ from numba import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from . import _state as S
-from ._construct import sin2_min_angle
+from ._construct import circumcenter, sin2_min_angle
 from ._triangles import grid_area
 from ._topo import inc_add, inc_remove, vindex
 
@@ -119,17 +124,13 @@ def _has_edge(nt, a, b):
 
 
 @njit(cache=True)
-def _explained(st, balls, x, y, z):
-    """Whether triangle xyz lies within 2 d(p) of a lopped input point p (Lemma 6(2))."""
+def _left_alone(st, balls, x, y, z):
+    """Whether step 13 of Algorithm 1, as the paper states it, leaves triangle xyz alone: its
+    circumcentre lies in a ball B(q). (Then Lemma 6(2) explains it: it lies within 2 d(q).)"""
     xy = st.xy
-    for p in balls:
-        r2 = 4.0 * st.bd2[p]
-        ok = True
-        for w in (x, y, z):
-            if (xy[w, 0] - xy[p, 0]) ** 2 + (xy[w, 1] - xy[p, 1]) ** 2 > r2:
-                ok = False
-                break
-        if ok:
+    cx, cy = circumcenter(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1])
+    for q in balls:
+        if (cx - xy[q, 0]) ** 2 + (cy - xy[q, 1]) ** 2 < st.bd2[q]:
             return True
     return False
 
@@ -191,6 +192,16 @@ def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
             star += (xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1]) - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0])
         if 0.5 * star > (k - 2) * min(amin, st.regmax[reg0]) * (1.0 + 1e-9):
             return False
+    return _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, nt,
+                   nreg, nnb, amax, todo)
+
+
+@njit(cache=True)
+def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, nt, nreg,
+            nnb, amax, todo):
+    """Fill the star of v (k triangles, the ghost at link index g or -1) with Delaunay ears and
+    commit if every check passes; True if v is gone."""
+    tri, nbr, xy = st.tri, st.nbr, st.xy
     m = k if g < 0 else k - 1
     if m < 3:
         return False
@@ -267,7 +278,7 @@ def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
         if nreg[q] < 0:
             continue
         s2m = sin2_min_angle(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1])
-        if s2m < sin2k and not _explained(st, balls, x, y, z):
+        if s2m < sin2k and not _left_alone(st, balls, x, y, z):
             return False
         area = 0.5 * ((xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1])
                       - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0]))
@@ -344,7 +355,8 @@ def coarsen(st, sin2k, balls, passes, removed):
     """Up to ``passes`` sweeps over the Steiner points, newest first (after the first, over
     the neighbours of the points the previous sweep removed); ``removed[v]`` is set
     for every point taken out. ``balls``: the lopped input points (a new triangle below kappa
-    within 2 d(p) of one is allowed, as Lemma 6(2) allows it). Returns how many were removed."""
+    is allowed if its circumcentre is in one of their balls, the paper's step-13 condition for
+    leaving a triangle alone). Returns how many were removed."""
     T = np.empty(MAXK, np.int64)
     L = np.empty(MAXK, np.int64)
     P = np.empty(MAXK, np.int64)

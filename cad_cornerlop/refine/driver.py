@@ -99,19 +99,19 @@ _SMOOTH_CYCLES = 4
 SMOOTH_TARGET = 38.0
 
 
-def _smooth(st, opts, acute):
-    """``opts.smooth`` sweeps of :func:`_smooth.smooth_sweep` over the free points. Returns the
+def _smooth(st, acute, min_angle, sweeps):
+    """``sweeps`` sweeps of :func:`_smooth.smooth_sweep` over the free points. Returns the
     triangle slots the sweeps rewrote (moved stars and flips), or None if a flip cascade fell
     back to :func:`_smooth.repair_all` (any slot may have changed)."""
     tmask = np.zeros(len(st.tri), np.bool_)
     full = False
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
-    sin2k = math.sin(math.radians(opts.min_angle)) ** 2
-    target = math.sin(math.radians(max(SMOOTH_TARGET, opts.min_angle))) ** 2
+    sin2k = math.sin(math.radians(min_angle)) ** 2
+    target = math.sin(math.radians(max(SMOOTH_TARGET, min_angle))) ** 2
     todo = candidates(st.xy, st.tri, st.treg, n_in, nv, int(st.cnt[S.NT]), target)
     keep = np.empty_like(todo)
-    for k in range(int(opts.smooth)):
+    for k in range(int(sweeps)):
         moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
                              st.treg, st.tmax, st.bd2, balls, todo, keep, sin2k, target, 6,
                              True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata,
@@ -293,26 +293,40 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
         st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
-        removed = None
-        if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
-            st, status, removed = _coarsen(st, status, opts, regmax, margin, work, progress, est,
-                                           acute)
-        for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
-            if status != K.DONE:
-                break
-            nv0 = int(st.cnt[S.NV])
-            touched = _smooth(st, opts, acute)
+        def repair(st, touched):
             # whatever a move spoiled (a subcurve it encroached, a triangle below kappa, an area
-            # bound broken by a flip) goes back through rules 11-13; smooth again if they added
-            # points. Only the rewritten triangles can have changed.
+            # bound broken by a flip) goes back through rules 11-13. Only the rewritten
+            # triangles can have changed (touched; None: any of them).
             if touched is None:
                 K.requeue_all(st)
             else:
                 K.requeue_some(st, touched)
             drops = int(st.cnt[S.QT_DROP])
             st, status = _run(st, margin, work, progress, est)
-            st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
-            if int(st.cnt[S.NV]) == nv0:
+            return _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
+
+        removed = None
+        if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
+            removed = np.zeros(len(st.xy), np.bool_)
+            for cycle in range(_COARSEN_CYCLES):
+                removed = _padded(removed, len(st.xy))  # (the repairs may grow the arrays)
+                got = _coarsen(st, opts, acute, removed)
+                if opts.size is not None:  # the exact size at the centroids, as after refinement
+                    st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
+                                         int(st.cnt[S.QT_DROP]))
+                if got == 0 or cycle == _COARSEN_CYCLES - 1 or status != K.DONE:
+                    break
+                # relax the points left: smoothing gives their stars room for more removals
+                st, status = repair(st, _smooth(st, acute, opts.min_angle, _COARSEN_SWEEPS))
+                if status != K.DONE:
+                    break
+            removed = _padded(removed, len(st.xy))
+        for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
+            if status != K.DONE:
+                break
+            nv0 = int(st.cnt[S.NV])
+            st, status = repair(st, _smooth(st, acute, opts.min_angle, opts.smooth))
+            if int(st.cnt[S.NV]) == nv0:  # smooth again only if the repair added points
                 break
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE,
                         removed=removed)
@@ -325,29 +339,31 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     return mesh
 
 
-#: Coarsening passes over the Steiner points (a removal can free a neighbour's).
+#: Coarsening sweeps over the Steiner points per pass (a removal can free a neighbour's).
 _COARSEN_PASSES = 3
 
+#: Coarsening passes, with smoothing (this many sweeps, then repair) between them.
+_COARSEN_CYCLES = 3
+_COARSEN_SWEEPS = 3
 
-def _coarsen(st, status, opts, regmax, margin, work, progress, est, acute):
-    """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``). With a size
-    function the rounds then check every triangle exactly at its centroid, as after the
-    refinement, and refine again where the grid let a removal through."""
+
+def _coarsen(st, opts, acute, removed) -> int:
+    """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``); marks them in
+    ``removed`` and returns how many went."""
     from . import _coarsen as C
 
-    removed = np.zeros(len(st.xy), np.bool_)
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
-    C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed)
-    if opts.size is not None:
-        nv0 = int(st.cnt[S.NV])
-        st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
-                             int(st.cnt[S.QT_DROP]))
-        if int(st.cnt[S.NV]) > nv0:
-            grown = np.zeros(len(st.xy), np.bool_)
-            grown[: len(removed)] = removed[: len(grown)]
-            removed = grown
-    return st, status, removed
+    return int(C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed))
+
+
+def _padded(mask, n):
+    """``mask`` extended with False to length n (the arrays grew)."""
+    if len(mask) >= n:
+        return mask
+    out = np.zeros(n, np.bool_)
+    out[: len(mask)] = mask
+    return out
 
 
 _GRID = 384
