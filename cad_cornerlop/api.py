@@ -57,7 +57,7 @@ def mesh(
     lop_angle: float = 90.0,
     ball_arcs: bool = False,
     smooth: int = 0,
-    coarsen: bool = False,
+    coarsen: bool | int = False,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -98,9 +98,10 @@ def mesh(
         Section 6's large-angle fix: pseudo-input arcs around every lopped ball.
     smooth : int
         Sweeps of angle smoothing after the refinement (0: none); see :class:`Options`.
-    coarsen : bool
+    coarsen : bool or int
         Remove the Steiner points the finished mesh does not need (kappa, the area bounds
-        and Lemma 6 still hold); see :class:`Options`.
+        and Lemma 6 still hold); an int is the number of passes (True: 3), with smoothing
+        between them; see :class:`Options`.
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional

@@ -76,9 +76,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "--min-angle 34 --smooth 6 gives ~38 deg minimum on uniform meshes")
     m.add_argument("--steiner", choices=("offcenter", "optimal"), default="offcenter",
                    help="rule-13 point: off-centre, or the locally optimal bisector point")
-    m.add_argument("--coarsen", action="store_true",
+    m.add_argument("--coarsen", type=int, nargs="?", const=3, default=0, metavar="PASSES",
                    help="remove the Steiner points the finished mesh does not need (fewer points, "
-                        "same guarantees)")
+                        "same guarantees); PASSES with smoothing between them (default 3)")
     m.add_argument("--ball-arcs", action="store_true",
                    help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
     m.add_argument("--max-points", type=int, metavar="N", help="point cap")

@@ -75,13 +75,17 @@ class Options:
         boundary (pieces of at most 60 degrees, kept free of points like a curve; retired
         when the ball shrinks, their points staying). Fewer large angles next to small input
         angles, for some more points. Off by default (Algorithm 1 as analysed).
-    coarsen : bool
-        After refinement (and smoothing), remove the Steiner points the mesh does not need:
-        a point goes if the Delaunay triangulation without it still meets kappa and the area
+    coarsen : bool or int
+        After refinement (before ``smooth``), remove the Steiner points the mesh does not need:
+        a point goes if the Delaunay triangulation without it still meets kappa (below kappa
+        only where step 13 leaves a triangle alone: circumcentre in a ball) and the area
         bounds everywhere it changed, and, for a point inside a curve, the merged subcurve is
-        still a mesh edge with an empty closed diametral disk. Lemma 6 holds for the result
-        (every other triangle and subcurve is unchanged). Fewer points (5-20% on Triangle's
-        examples) for one more pass over them; off by default (Algorithm 1's output as is).
+        still a mesh edge with an empty closed diametral disk. Lemma 6 holds for the result.
+        An int is the number of passes, with three sweeps of smoothing (and the repair by rules
+        11-13) between two passes; True means 3. Without a size bound 3 passes take 10-20% of
+        the points off Triangle's examples; on a size-driven mesh of 776k triangles 1 pass
+        takes 1.6% of them for ~0.9x the refinement time, 3 passes 3.9% for ~4x. Off by
+        default (Algorithm 1's output as is).
     """
 
     min_angle: float = PROVEN_MIN_ANGLE
@@ -99,7 +103,7 @@ class Options:
     lop_angle: float = 90.0
     ball_arcs: bool = False
     smooth: int = 0
-    coarsen: bool = False
+    coarsen: bool | int = False
 
     def __post_init__(self):
         from .errors import InputError
@@ -133,9 +137,15 @@ class Options:
             raise InputError(f"offcenter_angle must be in (0, 60) degrees, got {self.offcenter_angle}")
         if self.steiner not in ("offcenter", "optimal"):
             raise InputError(f"steiner must be 'offcenter' or 'optimal', got {self.steiner!r}")
-        if not isinstance(self.coarsen, (bool, np.bool_)):
-            raise InputError(f"coarsen must be True or False, got {self.coarsen!r}")
-        object.__setattr__(self, "coarsen", bool(self.coarsen))
+        try:
+            on = self.coarsen is True or self.coarsen is np.True_
+            passes = 3 if on else operator.index(self.coarsen)
+        except TypeError:
+            passes = None
+        if passes is None or not 0 <= passes <= 20:
+            raise InputError("coarsen must be True, False or a number of passes in 0..20, "
+                             f"got {self.coarsen!r}")
+        object.__setattr__(self, "coarsen", int(passes))
         if self.size is not None and not callable(self.size):
             raise InputError("size must be a callable size(x, y) -> h")
         if self.max_points is not None and self.max_points < 3:

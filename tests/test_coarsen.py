@@ -195,9 +195,25 @@ def test_ears_fill_a_removed_star_with_delaunay_triangles(pts, pick):
 
 
 def test_bad_value_is_refused():
-    with pytest.raises(InputError, match="coarsen"):
-        Options(coarsen="yes")
-    assert Options(coarsen=np.bool_(True)).coarsen is True
+    for bad in ("yes", 2.5, -1, 21):
+        with pytest.raises(InputError, match="coarsen"):
+            Options(coarsen=bad)
+    assert Options(coarsen=np.bool_(True)).coarsen == 3 and Options(coarsen=np.int64(1)).coarsen == 1
+    assert Options(coarsen=False).coarsen == 0
+
+
+def test_one_pass_only_removes_and_more_passes_remove_more():
+    """coarsen=1: one pass, no smoothing, so every surviving point is where refinement put it;
+    three passes (smoothing between) leave fewer points still."""
+    prcc = _ours_prcc(square_with_polygon_hole())
+    plain = refine(prcc, Options(min_angle=30))
+    one = refine(prcc, Options(min_angle=30, coarsen=1))
+    three = refine(prcc, Options(min_angle=30, coarsen=3))
+    assert three.n_points < one.n_points < plain.n_points
+    assert one.stats["coarsened"] == plain.n_points - one.n_points
+    old = {tuple(p) for p in plain.points}
+    assert all(tuple(p) in old for p in one.points)
+    assert not all(tuple(p) in old for p in three.points)  # smoothing moved some
 
 
 def test_command_line_flag(tmp_path, capsys):

@@ -308,13 +308,13 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         removed = None
         if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
             removed = np.zeros(len(st.xy), np.bool_)
-            for cycle in range(_COARSEN_CYCLES):
+            for cycle in range(opts.coarsen):
                 removed = _padded(removed, len(st.xy))  # (the repairs may grow the arrays)
                 got = _coarsen(st, opts, acute, removed)
                 if opts.size is not None:  # the exact size at the centroids, as after refinement
                     st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
                                          int(st.cnt[S.QT_DROP]))
-                if got == 0 or cycle == _COARSEN_CYCLES - 1 or status != K.DONE:
+                if got == 0 or cycle == opts.coarsen - 1 or status != K.DONE:
                     break
                 # relax the points left: smoothing gives their stars room for more removals
                 st, status = repair(st, _smooth(st, acute, opts.min_angle, _COARSEN_SWEEPS))
@@ -342,8 +342,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
 #: Coarsening sweeps over the Steiner points per pass (a removal can free a neighbour's).
 _COARSEN_PASSES = 3
 
-#: Coarsening passes, with smoothing (this many sweeps, then repair) between them.
-_COARSEN_CYCLES = 3
+#: Sweeps of smoothing between two coarsening passes.
 _COARSEN_SWEEPS = 3
 
 
