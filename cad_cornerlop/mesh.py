@@ -54,7 +54,9 @@ class Mesh:
         Counts of the points each rule added (``ball_splits``, ``curve_splits``,
         ``steiner_triangle``), of the Steiner points rejected for encroaching a subcurve
         (``rejected``) and of the times a bad triangle was left alone because its point lay in a
-        ball (``skipped_in_ball``; a triangle re-queued in a later round counts again).
+        ball (``skipped_in_ball``; a triangle re-queued in a later round counts again); with
+        ``coarsen``, the points taken out (``coarsened``), of them by edge collapse
+        (``collapsed``).
     """
 
     points: np.ndarray

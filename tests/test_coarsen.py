@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import shapely
 import triangle
+from scipy.spatial import cKDTree
 from hypothesis import given, reject, settings, strategies as st
 
 import cad_cornerlop as cl
@@ -194,6 +195,20 @@ def test_ears_fill_a_removed_star_with_delaunay_triangles(pts, pick):
         assert (incircle_many(q[:, 0], q[:, 1], q[:, 2], xy[rest]) <= 0).all()
 
 
+def test_lean_settings_beat_both_triangle_runs_on_the_square():
+    """lop_angle=60, optimal points and coarsening (removals and collapses) on the square with
+    a 256-gon hole: fewer points than Triangle -q and -D at 20.7 and 30 degrees, kappa held."""
+    d = square_with_polygon_hole()
+    prcc = _ours_prcc(d)
+    for kappa in (cl.PROVEN_MIN_ANGLE, 30.0):
+        m = refine(prcc, Options(min_angle=kappa, lop_angle=60, steiner="optimal", coarsen=3))
+        assert m.stats["collapsed"] > 0
+        assert m.angles().min() >= kappa - 1e-9
+        for sw in ("pq", "pDq"):
+            r = triangle.triangulate(d, f"{sw}{kappa:.4f}")
+            assert m.n_points < len(r["vertices"])
+
+
 def test_bad_value_is_refused():
     for bad in ("yes", 2.5, -1, 21):
         with pytest.raises(InputError, match="coarsen"):
@@ -202,17 +217,28 @@ def test_bad_value_is_refused():
     assert Options(coarsen=False).coarsen == 0
 
 
-def test_one_pass_only_removes_and_more_passes_remove_more():
-    """coarsen=1: one pass, no smoothing, so every surviving point is where refinement put it;
-    three passes (smoothing between) leave fewer points still."""
+def test_one_pass_only_removes_and_collapses_and_more_passes_remove_more():
+    """coarsen=1: one pass, no smoothing, so every surviving point is where refinement put it
+    or, for each edge collapse, at the midpoint of two points it put; three passes (smoothing
+    between) leave fewer points still."""
     prcc = _ours_prcc(square_with_polygon_hole())
     plain = refine(prcc, Options(min_angle=30))
     one = refine(prcc, Options(min_angle=30, coarsen=1))
     three = refine(prcc, Options(min_angle=30, coarsen=3))
     assert three.n_points < one.n_points < plain.n_points
     assert one.stats["coarsened"] == plain.n_points - one.n_points
+    assert 0 < one.stats["collapsed"] < one.stats["coarsened"]
     old = {tuple(p) for p in plain.points}
-    assert all(tuple(p) in old for p in one.points)
+    moved = np.array([p for p in one.points if tuple(p) not in old])
+    # each collapse moves one point to a midpoint (a later collapse may move it again)
+    assert 0 < len(moved) <= one.stats["collapsed"]
+    tree = cKDTree(plain.points)
+    exact = 0
+    for p in moved:
+        near = plain.points[tree.query(p, k=12)[1]]
+        mids = 0.5 * (near[:, None, :] + near[None, :, :])
+        exact += np.abs(mids - p).max(axis=2).min() == 0.0
+    assert exact >= 0.5 * len(moved)
     assert not all(tuple(p) in old for p in three.points)  # smoothing moved some
 
 

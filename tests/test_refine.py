@@ -221,14 +221,15 @@ def test_random_star_polygons(radii, phase):
     assert len(m.quality().unexplained) == 0
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=14, deadline=None)
 @given(st.lists(st.floats(0.3, 1.0), min_size=5, max_size=14), st.floats(0.0, 1.0),
        st.sampled_from([dict(steiner="optimal"), dict(steiner="optimal", min_angle=30),
                         dict(min_angle=34, offcenter_angle=42, smooth=6),
-                        dict(min_angle=30, offcenter_angle=40, steiner="optimal", smooth=3)]))
+                        dict(min_angle=30, offcenter_angle=40, steiner="optimal", smooth=3),
+                        dict(coarsen=2), dict(min_angle=30, steiner="optimal", coarsen=3, smooth=2)]))
 def test_random_star_polygons_with_the_steiner_options(radii, phase, kw):
-    """Random star polygons (acute corners included) under optimal points, aimed off-centres
-    and smoothing: the domain is covered, kappa holds outside the balls (Lemma 6), and the
+    """Random star polygons (acute corners included) under optimal points, aimed off-centres,
+    smoothing and coarsening: the domain is covered, kappa holds outside the balls (Lemma 6), and the
     mesh verifies."""
     n = len(radii)
     ang = phase + np.arange(n) * 2 * np.pi / n

@@ -24,8 +24,17 @@ stays a Gabriel edge and every other triangle is unchanged. The freed triangle s
 dead ghosts (``tri = -1``, region OUTSIDE) and the removed vertices get ``vtri = -1``; the
 driver compacts the vertex ids when it builds the Mesh.
 
-The driver (``refine``) runs this up to three times, with three sweeps of angle smoothing and
-the repair by rules 11-13 in between: stars the smoothing relaxed have room for more removals.
+After the removals, edge collapses (:func:`collapse`): two free Steiner points joined by an
+edge (on no curve, off the hull, in one region) become one point at their midpoint. The union
+of their stars is refilled by Delaunay ears, the midpoint goes in by Bowyer-Watson among the
+new triangles, and the same checks apply, with Delaunay checked outright: every new triangle's
+circumcircle holds no polygon vertex, every polygon edge is locally Delaunay against the
+triangle outside it (so, by the Delaunay lemma, the whole mesh is Delaunay), and the midpoint
+lies in no outer circumcircle, no ball and no diametral disk of a subcurve.
+
+The driver (``refine``) runs removals and collapses ``coarsen`` times, with three sweeps of
+angle smoothing and the repair by rules 11-13 in between: stars the smoothing relaxed have room
+for more.
 """
 
 import numpy as np
@@ -35,10 +44,13 @@ from ..engine._predicates import incircle, indiametral, orient2d
 from . import _state as S
 from ._construct import circumcenter, sin2_min_angle
 from ._triangles import grid_area
-from ._topo import inc_add, inc_remove, vindex
+from ._topo import find_sub, inc_add, inc_remove, vindex
 
 #: Largest star handled (a larger one is left alone).
 MAXK = 48
+
+#: Neighbours tried per point for an edge collapse, nearest first.
+NTRY = 3
 
 
 @njit(cache=True)
@@ -377,6 +389,336 @@ def coarsen(st, sin2k, balls, passes, removed):
             if _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
                 removed[v] = True
                 got += 1
+        total += got
+        if got == 0:
+            break
+    return total
+
+
+# -- edge collapse: two free Steiner points become one at their midpoint ---------------------
+
+@njit(cache=True, inline="always")
+def _twice_area(xy, tri, t):
+    a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+    return (xy[b, 0] - xy[a, 0]) * (xy[c, 1] - xy[a, 1]) - (xy[b, 1] - xy[a, 1]) * (xy[c, 0] - xy[a, 0])
+
+
+@njit(cache=True)
+def _interior_star(st, v, T, L):
+    """The star of a free point v (on no curve, off the hull, all in one region r >= 0):
+    (k, r), or (-1, -1)."""
+    if st.vinc[v] >= 0:
+        return -1, -1
+    k = _star(st.tri, st.nbr, st.vtri, v, T, L)
+    if k < 3:
+        return -1, -1
+    r = st.treg[T[0]]
+    if r < 0:
+        return -1, -1
+    for i in range(k):
+        if L[i] < 0 or st.treg[T[i]] != r:
+            return -1, -1
+    return k, r
+
+
+@njit(cache=True)
+def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, cav, sl, todo):
+    """Replace the free Steiner points u and v (a mesh edge) by one point at their midpoint,
+    kept in v's slot, if the mesh keeps its guarantees; True if done.
+
+    The union of the two stars is a polygon P (its edges P[i] -> P[i+1] face the outer
+    triangles O[i]). It is refilled by Delaunay ears, the midpoint w goes in by Bowyer-Watson
+    among the new triangles, and the result is checked: every new triangle empty of every
+    polygon vertex and of w, every polygon edge locally Delaunay against its outer apex (so the
+    whole mesh is Delaunay, by the Delaunay lemma), w in no outer circumcircle (the change
+    stays inside P), in no ball and in no diametral disk of a subcurve on P, and every new
+    triangle meets kappa (or has its circumcentre in a ball) and its area bound.
+    """
+    tri, nbr, xy = st.tri, st.nbr, st.xy
+    ku, ru = _interior_star(st, u, Tu, Lu)
+    if ku < 0:
+        return False
+    kv, rv = _interior_star(st, v, Tv, Lv)
+    if kv < 0 or rv != ru or ku + kv - 4 > MAXK or ku + kv - 4 < 3:
+        return False
+    iv = -1
+    for i in range(ku):
+        if Lu[i] == v:
+            iv = i
+    iu = -1
+    for i in range(kv):
+        if Lv[i] == u:
+            iu = i
+    if iv < 0 or iu < 0:
+        return False
+    # P: around u from the vertex after v to the one before it, then around v from the vertex
+    # two after u to the one two before it; O[i] faces P[i] -> P[i+1]
+    m = 0
+    amin = np.inf
+    for j in range(ku - 1):
+        i = (iv + 1 + j) % ku
+        P[m] = Lu[i]
+        if j < ku - 2:  # the edge Lu[i] -> Lu[i+1] of triangle Tu[i]
+            t = Tu[i]
+            O[m] = nbr[t, vindex(tri, t, u)]
+        m += 1
+    for j in range(kv - 3):
+        i = (iu + 2 + j) % kv
+        P[m] = Lv[i]
+        m += 1
+    # the v-side edges: Lv[iu+1] -> Lv[iu+2] ... Lv[iu-2] -> Lv[iu-1]
+    for j in range(kv - 2):
+        i = (iu + 1 + j) % kv
+        t = Tv[i]
+        O[ku - 2 + j] = nbr[t, vindex(tri, t, v)]
+    area2 = 0.0  # twice the union's area (the two shared triangles once)
+    for i in range(ku):
+        t = Tu[i]
+        amin = min(amin, st.tmax[t])
+        area2 += _twice_area(xy, tri, t)
+    for i in range(kv):
+        t = Tv[i]
+        amin = min(amin, st.tmax[t])
+        if vindex(tri, t, u) < 0:
+            area2 += _twice_area(xy, tri, t)
+    # m triangles replace m + 2: one has at least the mean area
+    if 0.5 * area2 > m * min(amin, st.regmax[ru]) * (1.0 + 1e-9):
+        return False
+    for i in range(m):  # a simple polygon: no vertex twice
+        for j in range(i + 1, m):
+            if P[i] == P[j]:
+                return False
+    wx = 0.5 * (xy[u, 0] + xy[v, 0])
+    wy = 0.5 * (xy[u, 1] + xy[v, 1])
+    # w stays local (in no outer circumcircle), out of the balls and the subcurves' disks
+    for i in range(m):
+        o = O[i]
+        if o < 0 or tri[o, 0] < 0 or tri[o, 1] < 0 or tri[o, 2] < 0:
+            continue
+        a, b, c = tri[o, 0], tri[o, 1], tri[o, 2]
+        if incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], wx, wy) > 0.0:
+            return False
+    for q in balls:
+        if (wx - xy[q, 0]) ** 2 + (wy - xy[q, 1]) ** 2 < st.bd2[q]:
+            return False
+    for i in range(m):
+        x, y = P[i], P[(i + 1) % m]
+        if st.vinc[x] >= 0 and st.vinc[y] >= 0 and find_sub(st.vinc, st.inext, st.sa, st.sb, x, y) >= 0:
+            if indiametral(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], wx, wy) <= 0.0:
+                return False
+    # refill P, then Bowyer-Watson for w among the new triangles (w lives in slot v: xy[v])
+    if not _ears(xy, P, m, nt):
+        return False
+    ne = m - 2
+    ox, oy = xy[v, 0], xy[v, 1]
+    xy[v, 0] = wx
+    xy[v, 1] = wy
+    nc = 0
+    for q in range(ne):
+        a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
+        cav[q] = incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], wx, wy) > 0.0
+        if cav[q]:
+            nc += 1
+    ok = nc > 0
+    nn = ne
+    if ok:
+        # the cavity's boundary edges (not shared by two cavity triangles) get w
+        nn = 0
+        for q in range(ne):
+            if not cav[q]:
+                nt[MAXK + nn, 0], nt[MAXK + nn, 1], nt[MAXK + nn, 2] = nt[q, 0], nt[q, 1], nt[q, 2]
+                nn += 1
+        for q in range(ne):
+            if not cav[q]:
+                continue
+            for e in range(3):
+                a, b = nt[q, e], nt[q, (e + 1) % 3]
+                shared = False
+                for q2 in range(ne):
+                    if cav[q2] and q2 != q:
+                        for e2 in range(3):
+                            if nt[q2, e2] == b and nt[q2, (e2 + 1) % 3] == a:
+                                shared = True
+                if not shared:
+                    if nn >= MAXK:
+                        ok = False
+                        break
+                    nt[MAXK + nn, 0], nt[MAXK + nn, 1], nt[MAXK + nn, 2] = a, b, v
+                    nn += 1
+            if not ok:
+                break
+        ok = ok and nn == m
+    if ok:
+        for q in range(nn):
+            nt[q, 0], nt[q, 1], nt[q, 2] = nt[MAXK + q, 0], nt[MAXK + q, 1], nt[MAXK + q, 2]
+        ok = _check_local(st, nt, nn, P, m, O, v, ru, amin, sin2k, balls, amax)
+    if ok:
+        ok = _link(st, nt, nn, P, m, O, nnb)
+    if not ok:
+        xy[v, 0] = ox
+        xy[v, 1] = oy
+        return False
+    # commit: the new triangles go in the union's slots (the two shared ones count once)
+    ns = 0
+    for i in range(ku):
+        sl[ns] = Tu[i]
+        ns += 1
+    for i in range(kv):
+        t = Tv[i]
+        dup = False
+        for j in range(ku):
+            if Tu[j] == t:
+                dup = True
+        if not dup:
+            sl[ns] = t
+            ns += 1
+    for q in range(nn):
+        t = sl[q]
+        for e in range(3):
+            tri[t, e] = nt[q, e]
+    for q in range(nn):
+        t = sl[q]
+        for e in range(3):
+            o = nnb[q, e]
+            if o >= 0:
+                nbr[t, e] = sl[o]
+            else:
+                w = -2 - o
+                nbr[t, e] = w
+                x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
+                for f in range(3):
+                    if tri[w, (f + 1) % 3] == y and tri[w, (f + 2) % 3] == x:
+                        nbr[w, f] = t
+        st.treg[t] = ru
+        st.tmax[t] = amax[q]
+        for e in range(3):
+            st.vtri[nt[q, e]] = t
+    for q in range(nn, ns):
+        t = sl[q]
+        for e in range(3):
+            tri[t, e] = -1
+            nbr[t, e] = -1
+        st.treg[t] = S.OUTSIDE
+        st.tq[t] = 0
+    st.vtri[u] = -1
+    for q in range(nn):
+        for e in range(3):
+            todo[nt[q, e]] = True
+    return True
+
+
+@njit(cache=True)
+def _check_local(st, nt, nn, P, m, O, v, r, amin, sin2k, balls, amax):
+    """Delaunay (against P, w and the outer apices), kappa and the area bounds of the new
+    triangles ``nt[:nn]`` of region r (w is vertex v)."""
+    xy = st.xy
+    for q in range(nn):
+        a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
+        ax, ay, bx, by, cx, cy = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]
+        if orient2d(ax, ay, bx, by, cx, cy) <= 0.0:
+            return False
+        for j in range(m + 1):
+            w = P[j] if j < m else v
+            if w == a or w == b or w == c:
+                continue
+            if incircle(ax, ay, bx, by, cx, cy, xy[w, 0], xy[w, 1]) > 0.0:
+                return False
+        for e in range(3):  # a polygon edge: its outer apex stays out of this circumcircle
+            x, y = nt[q, e], nt[q, (e + 1) % 3]
+            for i in range(m):
+                if P[i] == x and P[(i + 1) % m] == y:
+                    o = O[i]
+                    for f in range(3):
+                        z = st.tri[o, f]
+                        if z >= 0 and z != x and z != y and incircle(
+                                ax, ay, bx, by, cx, cy, xy[z, 0], xy[z, 1]) > 0.0:
+                            return False
+        s2m = sin2_min_angle(ax, ay, bx, by, cx, cy)
+        if s2m < sin2k and not _left_alone(st, balls, a, b, c):
+            return False
+        area = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
+        amax[q] = min(amin, st.regmax[r], grid_area(st.hgrid, st.hpar, (ax + bx + cx) / 3.0,
+                                                     (ay + by + cy) / 3.0))
+        if area > amax[q]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _link(st, nt, nn, P, m, O, nnb):
+    """Neighbours of the new triangles: polygon edges face the outer triangles (encoded
+    -2 - o), the others pair up. False if an edge finds no partner."""
+    for q in range(nn):
+        for e in range(3):
+            x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
+            found = False
+            for i in range(m):
+                if P[i] == x and P[(i + 1) % m] == y:
+                    nnb[q, e] = -2 - O[i]
+                    found = True
+                    break
+            if not found:
+                o = _has_edge(nt[:nn], y, x)
+                if o < 0:
+                    return False
+                nnb[q, e] = o
+    return True
+
+
+@njit(cache=True)
+def collapse(st, sin2k, balls, passes, removed):
+    """Up to ``passes`` sweeps of edge collapses over the free Steiner points, newest first:
+    v and a neighbour u become one point at their midpoint (in v's slot; u is marked in
+    ``removed``). Returns how many collapses were made."""
+    T1 = np.empty(MAXK, np.int64)
+    L1 = np.empty(MAXK, np.int64)
+    T2 = np.empty(MAXK, np.int64)
+    L2 = np.empty(MAXK, np.int64)
+    P = np.empty(2 * MAXK, np.int64)
+    O = np.empty(2 * MAXK, np.int64)
+    nt = np.empty((2 * MAXK, 3), np.int64)
+    nnb = np.empty((MAXK, 3), np.int64)
+    amax = np.empty(MAXK, np.float64)
+    cav = np.empty(MAXK, np.bool_)
+    sl = np.empty(2 * MAXK, np.int64)
+    nbrs = np.empty(MAXK, np.int64)
+    d2 = np.empty(MAXK, np.float64)
+    n_in = st.cnt[S.N_IN]
+    nv = st.cnt[S.NV]
+    todo = np.ones(nv, np.bool_)
+    total = 0
+    for _ in range(passes):
+        got = 0
+        for v in range(nv - 1, n_in - 1, -1):
+            if removed[v] or not todo[v]:
+                continue
+            todo[v] = False
+            k, r = _interior_star(st, v, T1, L1)
+            if k < 0:
+                continue
+            # the neighbours by distance, nearest first (the likeliest pair to merge)
+            nk = 0
+            for i in range(k):
+                u = L1[i]
+                if u < n_in or removed[u]:
+                    continue
+                d2[nk] = (st.xy[u, 0] - st.xy[v, 0]) ** 2 + (st.xy[u, 1] - st.xy[v, 1]) ** 2
+                nbrs[nk] = u
+                nk += 1
+            for i in range(1, nk):  # insertion sort (k is small)
+                j = i
+                while j > 0 and d2[j - 1] > d2[j]:
+                    d2[j - 1], d2[j] = d2[j], d2[j - 1]
+                    nbrs[j - 1], nbrs[j] = nbrs[j], nbrs[j - 1]
+                    j -= 1
+            for i in range(min(nk, NTRY)):
+                u = nbrs[i]
+                if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nnb, amax,
+                                 cav, sl, todo):
+                    removed[u] = True
+                    st.cnt[S.N_COLLAPSE] += 1
+                    got += 1
+                    break
         total += got
         if got == 0:
             break

@@ -42,6 +42,7 @@ QT_DROP = 26  # pushes dropped for want of an entry (the final re-queue round fi
 N_SKIPPED = 27  # bad triangles left alone (in a ball, or no room in floating point) since the
 #                 last re-queue: listed in State.skipped
 SKIP_LOST = 28  # 1 once State.skipped overflowed (the next round re-queues everything)
+N_COLLAPSE = 29  # edge collapses made by coarsening (each takes one point out)
 N_CNT = 32
 
 #: Generations of pseudo-input arcs per lopped ball (a ball that shrinks more often than this

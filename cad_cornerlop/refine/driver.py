@@ -347,13 +347,15 @@ _COARSEN_SWEEPS = 3
 
 
 def _coarsen(st, opts, acute, removed) -> int:
-    """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``); marks them in
-    ``removed`` and returns how many went."""
+    """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``), then merge
+    pairs of free ones (``_coarsen.collapse``); marks the points gone in ``removed`` and
+    returns how many went."""
     from . import _coarsen as C
 
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
-    return int(C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed))
+    got = int(C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed))
+    return got + int(C.collapse(st, sin2k, balls, _COARSEN_PASSES, removed))
 
 
 def _padded(mask, n):
@@ -456,5 +458,6 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed, removed=None) -> Mesh
             "ball_arc_points": int(st.cnt[S.N_ARC_POINT]),
             "ball_arcs_retired": int(st.cnt[S.N_ARC_RETIRE]),
             "coarsened": n_removed,
+            "collapsed": int(st.cnt[S.N_COLLAPSE]),
         },
     )
