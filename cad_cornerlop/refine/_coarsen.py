@@ -422,17 +422,16 @@ def _interior_star(st, v, T, L):
 
 
 @njit(cache=True)
-def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, cav, sl, todo):
+def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, sl, todo):
     """Replace the free Steiner points u and v (a mesh edge) by one point at their midpoint,
     kept in v's slot, if the mesh keeps its guarantees; True if done.
 
     The union of the two stars is a polygon P (its edges P[i] -> P[i+1] face the outer
-    triangles O[i]). It is refilled by Delaunay ears, the midpoint w goes in by Bowyer-Watson
-    among the new triangles, and the result is checked: every new triangle empty of every
-    polygon vertex and of w, every polygon edge locally Delaunay against its outer apex (so the
-    whole mesh is Delaunay, by the Delaunay lemma), w in no outer circumcircle (the change
-    stays inside P), in no ball and in no diametral disk of a subcurve on P, and every new
-    triangle meets kappa (or has its circumcentre in a ball) and its area bound.
+    triangles O[i]). It is refilled by the fan from the midpoint w (which must see all of P),
+    flipped until every inner edge is locally Delaunay, and checked: every new triangle meets
+    kappa (or has its circumcentre in a ball) and its area bound, every polygon edge is
+    locally Delaunay against its outer apex (so the whole mesh is Delaunay, by the Delaunay
+    lemma), and w lies in no ball and no diametral disk of a subcurve on P.
     """
     tri, nbr, xy = st.tri, st.nbr, st.xy
     ku, ru = _interior_star(st, u, Tu, Lu)
@@ -490,14 +489,7 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, c
                 return False
     wx = 0.5 * (xy[u, 0] + xy[v, 0])
     wy = 0.5 * (xy[u, 1] + xy[v, 1])
-    # w stays local (in no outer circumcircle), out of the balls and the subcurves' disks
-    for i in range(m):
-        o = O[i]
-        if o < 0 or tri[o, 0] < 0 or tri[o, 1] < 0 or tri[o, 2] < 0:
-            continue
-        a, b, c = tri[o, 0], tri[o, 1], tri[o, 2]
-        if incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], wx, wy) > 0.0:
-            return False
+    # w out of the balls and of the diametral disks of the subcurves on P
     for q in balls:
         if (wx - xy[q, 0]) ** 2 + (wy - xy[q, 1]) ** 2 < st.bd2[q]:
             return False
@@ -506,58 +498,18 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, c
         if st.vinc[x] >= 0 and st.vinc[y] >= 0 and find_sub(st.vinc, st.inext, st.sa, st.sb, x, y) >= 0:
             if indiametral(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], wx, wy) <= 0.0:
                 return False
-    # refill P, then Bowyer-Watson for w among the new triangles (w lives in slot v: xy[v])
-    if not _ears(xy, P, m, nt):
-        return False
-    ne = m - 2
+    # the fan from w (kept in slot v: xy[v]) to P, flipped to Delaunay inside P
     ox, oy = xy[v, 0], xy[v, 1]
     xy[v, 0] = wx
     xy[v, 1] = wy
-    nc = 0
-    for q in range(ne):
-        a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
-        cav[q] = incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], wx, wy) > 0.0
-        if cav[q]:
-            nc += 1
-    ok = nc > 0
-    nn = ne
+    ok = _fan_flip(xy, P, m, v, nt, nnb)
     if ok:
-        # the cavity's boundary edges (not shared by two cavity triangles) get w
-        nn = 0
-        for q in range(ne):
-            if not cav[q]:
-                nt[MAXK + nn, 0], nt[MAXK + nn, 1], nt[MAXK + nn, 2] = nt[q, 0], nt[q, 1], nt[q, 2]
-                nn += 1
-        for q in range(ne):
-            if not cav[q]:
-                continue
-            for e in range(3):
-                a, b = nt[q, e], nt[q, (e + 1) % 3]
-                shared = False
-                for q2 in range(ne):
-                    if cav[q2] and q2 != q:
-                        for e2 in range(3):
-                            if nt[q2, e2] == b and nt[q2, (e2 + 1) % 3] == a:
-                                shared = True
-                if not shared:
-                    if nn >= MAXK:
-                        ok = False
-                        break
-                    nt[MAXK + nn, 0], nt[MAXK + nn, 1], nt[MAXK + nn, 2] = a, b, v
-                    nn += 1
-            if not ok:
-                break
-        ok = ok and nn == m
-    if ok:
-        for q in range(nn):
-            nt[q, 0], nt[q, 1], nt[q, 2] = nt[MAXK + q, 0], nt[MAXK + q, 1], nt[MAXK + q, 2]
-        ok = _check_local(st, nt, nn, P, m, O, v, ru, amin, sin2k, balls, amax)
-    if ok:
-        ok = _link(st, nt, nn, P, m, O, nnb)
+        ok = _check_local(st, nt, nnb, m, O, ru, amin, sin2k, balls, amax)
     if not ok:
         xy[v, 0] = ox
         xy[v, 1] = oy
         return False
+    nn = m
     # commit: the new triangles go in the union's slots (the two shared ones count once)
     ns = 0
     for i in range(ku):
@@ -583,7 +535,7 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, c
             if o >= 0:
                 nbr[t, e] = sl[o]
             else:
-                w = -2 - o
+                w = O[-2 - o]
                 nbr[t, e] = w
                 x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
                 for f in range(3):
@@ -608,60 +560,93 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, c
 
 
 @njit(cache=True)
-def _check_local(st, nt, nn, P, m, O, v, r, amin, sin2k, balls, amax):
-    """Delaunay (against P, w and the outer apices), kappa and the area bounds of the new
-    triangles ``nt[:nn]`` of region r (w is vertex v)."""
+def _fan_flip(xy, P, m, w, nt, ln):
+    """``nt[:m]``: the fan from w to the CCW polygon P[:m] (False unless every fan triangle is
+    counter-clockwise: w sees all of P), then Lawson flips across its inner edges until each
+    is locally Delaunay (exact incircle). ``ln[q, e]``: the triangle across the edge of
+    ``nt[q]`` opposite vertex e, or ``-2 - i`` for the polygon edge P[i] -> P[i+1]."""
+    for q in range(m):
+        a, b = P[q], P[(q + 1) % m]
+        if orient2d(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[w, 0], xy[w, 1]) <= 0.0:
+            return False
+        nt[q, 0], nt[q, 1], nt[q, 2] = a, b, w
+        ln[q, 0] = (q + 1) % m  # across b - w
+        ln[q, 1] = (q - 1) % m  # across w - a
+        ln[q, 2] = -2 - q  # the polygon edge a -> b
+    for _ in range(4 * m * m):
+        flipped = False
+        for t in range(m):
+            for e in range(3):
+                o = ln[t, e]
+                if o < 0:
+                    continue
+                a = nt[t, e]
+                x = nt[t, (e + 1) % 3]
+                y = nt[t, (e + 2) % 3]
+                f = 0
+                while nt[o, f] == x or nt[o, f] == y:
+                    f += 1
+                d = nt[o, f]
+                if incircle(xy[a, 0], xy[a, 1], xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1],
+                            xy[d, 0], xy[d, 1]) <= 0.0:
+                    continue
+                # t = (a, x, y), o = (d, y, x)  ->  t = (a, x, d), o = (a, d, y)
+                n_ya = ln[t, (e + 1) % 3]  # across y - a
+                n_ax = ln[t, (e + 2) % 3]  # across a - x
+                n_xd = ln[o, (f + 1) % 3]  # across x - d (o is (d, y, x) from f)
+                n_dy = ln[o, (f + 2) % 3]  # across d - y
+                nt[t, 0], nt[t, 1], nt[t, 2] = a, x, d
+                ln[t, 0], ln[t, 1], ln[t, 2] = n_xd, o, n_ax
+                nt[o, 0], nt[o, 1], nt[o, 2] = a, d, y
+                ln[o, 0], ln[o, 1], ln[o, 2] = n_dy, n_ya, t
+                if n_xd >= 0:
+                    for g in range(3):
+                        if ln[n_xd, g] == o:
+                            ln[n_xd, g] = t
+                if n_ya >= 0:
+                    for g in range(3):
+                        if ln[n_ya, g] == t:
+                            ln[n_ya, g] = o
+                flipped = True
+                break
+        if not flipped:
+            return True
+    return False
+
+
+@njit(cache=True)
+def _check_local(st, nt, ln, nn, O, r, amin, sin2k, balls, amax):
+    """The new triangles ``nt[:nn]`` of region r: kappa (or circumcentre in a ball) and the
+    area bounds, then counter-clockwise, with every polygon edge locally Delaunay against the
+    apex of its outer triangle (the inner edges are, after the flips: so the mesh is
+    Delaunay)."""
     xy = st.xy
     for q in range(nn):
         a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
         ax, ay, bx, by, cx, cy = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]
-        if orient2d(ax, ay, bx, by, cx, cy) <= 0.0:
-            return False
-        for j in range(m + 1):
-            w = P[j] if j < m else v
-            if w == a or w == b or w == c:
-                continue
-            if incircle(ax, ay, bx, by, cx, cy, xy[w, 0], xy[w, 1]) > 0.0:
-                return False
-        for e in range(3):  # a polygon edge: its outer apex stays out of this circumcircle
-            x, y = nt[q, e], nt[q, (e + 1) % 3]
-            for i in range(m):
-                if P[i] == x and P[(i + 1) % m] == y:
-                    o = O[i]
-                    for f in range(3):
-                        z = st.tri[o, f]
-                        if z >= 0 and z != x and z != y and incircle(
-                                ax, ay, bx, by, cx, cy, xy[z, 0], xy[z, 1]) > 0.0:
-                            return False
         s2m = sin2_min_angle(ax, ay, bx, by, cx, cy)
-        if s2m < sin2k and not _left_alone(st, balls, a, b, c):
+        if s2m < sin2k and not (s2m >= 0.0 and _left_alone(st, balls, a, b, c)):
             return False
         area = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
         amax[q] = min(amin, st.regmax[r], grid_area(st.hgrid, st.hpar, (ax + bx + cx) / 3.0,
                                                      (ay + by + cy) / 3.0))
         if area > amax[q]:
             return False
-    return True
-
-
-@njit(cache=True)
-def _link(st, nt, nn, P, m, O, nnb):
-    """Neighbours of the new triangles: polygon edges face the outer triangles (encoded
-    -2 - o), the others pair up. False if an edge finds no partner."""
     for q in range(nn):
+        a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
+        ax, ay, bx, by, cx, cy = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]
+        if orient2d(ax, ay, bx, by, cx, cy) <= 0.0:
+            return False
         for e in range(3):
+            if ln[q, e] >= 0:
+                continue
+            o = O[-2 - ln[q, e]]
             x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
-            found = False
-            for i in range(m):
-                if P[i] == x and P[(i + 1) % m] == y:
-                    nnb[q, e] = -2 - O[i]
-                    found = True
-                    break
-            if not found:
-                o = _has_edge(nt[:nn], y, x)
-                if o < 0:
+            for f in range(3):
+                z = st.tri[o, f]
+                if z >= 0 and z != x and z != y and incircle(
+                        ax, ay, bx, by, cx, cy, xy[z, 0], xy[z, 1]) > 0.0:
                     return False
-                nnb[q, e] = o
     return True
 
 
@@ -679,7 +664,6 @@ def collapse(st, sin2k, balls, passes, removed):
     nt = np.empty((2 * MAXK, 3), np.int64)
     nnb = np.empty((MAXK, 3), np.int64)
     amax = np.empty(MAXK, np.float64)
-    cav = np.empty(MAXK, np.bool_)
     sl = np.empty(2 * MAXK, np.int64)
     nbrs = np.empty(MAXK, np.int64)
     d2 = np.empty(MAXK, np.float64)
@@ -714,7 +698,7 @@ def collapse(st, sin2k, balls, passes, removed):
             for i in range(min(nk, NTRY)):
                 u = nbrs[i]
                 if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nnb, amax,
-                                 cav, sl, todo):
+                                 sl, todo):
                     removed[u] = True
                     st.cnt[S.N_COLLAPSE] += 1
                     got += 1
