@@ -76,16 +76,16 @@ class Options:
         when the ball shrinks, their points staying). Fewer large angles next to small input
         angles, for some more points. Off by default (Algorithm 1 as analysed).
     coarsen : bool or int
-        After refinement (before ``smooth``), remove the Steiner points the mesh does not need:
-        a point goes if the Delaunay triangulation without it still meets kappa (below kappa
-        only where step 13 leaves a triangle alone: circumcentre in a ball) and the area
-        bounds everywhere it changed, and, for a point inside a curve, the merged subcurve is
-        still a mesh edge with an empty closed diametral disk. Lemma 6 holds for the result.
-        An int is the number of passes, with three sweeps of smoothing (and the repair by rules
-        11-13) between two passes; True means 3. Without a size bound 3 passes take 10-20% of
-        the points off Triangle's examples; on a size-driven mesh of 776k triangles 1 pass
-        takes 1.6% of them for ~0.9x the refinement time, 3 passes 3.9% for ~4x. Off by
-        default (Algorithm 1's output as is).
+        After refinement (before ``smooth``), remove the Steiner points the mesh does not need,
+        then collapse pairs of free Steiner points joined by an edge into their midpoint. A
+        change is kept only if the mesh stays exactly Delaunay and every new triangle meets
+        kappa (below it only where step 13 leaves a triangle alone: circumcentre in a ball) and
+        its area bound; a point inside a curve goes only if the merged subcurve is still a mesh
+        edge with an empty closed diametral disk. Lemma 6 holds for the result. An int is the
+        number of passes, with three sweeps of smoothing (and the repair by rules 11-13)
+        between two passes; True means 3. Without a size bound 3 passes take 10-30% of the
+        points off Triangle's examples; on a size-driven mesh of 776k triangles 1 pass takes
+        12% of them for ~6x the refinement time. Off by default (Algorithm 1's output as is).
     """
 
     min_angle: float = PROVEN_MIN_ANGLE
