@@ -260,3 +260,43 @@ def test_command_line_flag(tmp_path, capsys):
         m = cl.read(out)
         counts.append(m.n_points)
     assert counts[1] < counts[0]
+
+
+def test_arrays_growing_after_coarsening_keep_the_removed_mask_aligned(monkeypatch):
+    """A repair after coarsening that needs many points (forced here: the final smoothing
+    tightens every area bound) grows the arrays; the mesh still comes out, renumbered right."""
+    from cad_cornerlop.refine import driver
+
+    smooth = driver._smooth
+
+    def tightening(st, acute, min_angle, sweeps):
+        touched = smooth(st, acute, min_angle, sweeps)
+        if sweeps == 5:  # the user's smoothing (coarsening's own uses 3 sweeps)
+            nt = int(st.cnt[1])
+            st.tmax[:nt] = np.minimum(st.tmax[:nt], 2e-4)
+            return None
+        return touched
+
+    g = shapely.box(0, 0, 2, 1).difference(shapely.Point(0.7, 0.5).buffer(0.25, 32))
+    before = cl.mesh(g, coarsen=True, smooth=5, min_angle=25)
+    monkeypatch.setattr(driver, "_smooth", tightening)
+    m = cl.mesh(g, coarsen=True, smooth=5, min_angle=25)
+    assert m.stats["coarsened"] > 0
+    assert m.n_points > 4 * before.n_points  # the repair added far more than the spare room
+    assert math.isclose(_areas(m).sum(), 2.0 - shapely.Point(0.7, 0.5).buffer(0.25, 32).area,
+                        rel_tol=1e-9)
+
+
+def test_a_graded_size_function_gets_one_pass():
+    """With a size function the passes after the first would smooth, and the repair at the
+    exact centroid sizes adds more points than they take out: one pass only, never more points
+    than without coarsening."""
+    from cad_cornerlop.curves import CircleArc
+
+    disk = cl.PRCC.from_faces([[[CircleArc((0, 0), 1.0, 0, 2 * math.pi)]]])
+
+    def size(x, y):
+        return 0.02 + 0.3 * np.abs(y)
+
+    counts = [refine(disk, Options(size=size, coarsen=c)).n_points for c in (0, 1, 3)]
+    assert counts[1] < counts[0] and counts[2] == counts[1]

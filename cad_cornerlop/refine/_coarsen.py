@@ -136,6 +136,22 @@ def _has_edge(nt, a, b):
 
 
 @njit(cache=True)
+def _note_skipped(st, t, sin2k):
+    """A new triangle t below kappa (kept because its circumcentre is in a ball) goes on
+    rule 13's list of triangles left alone, so a later round re-queues it (a ball that shrinks
+    in a repair may free it), as for the ones rule 13 itself leaves."""
+    xy, tri = st.xy, st.tri
+    a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+    if sin2_min_angle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]) >= sin2k:
+        return
+    if st.cnt[S.N_SKIPPED] < len(st.skipped):
+        st.skipped[st.cnt[S.N_SKIPPED]] = t
+        st.cnt[S.N_SKIPPED] += 1
+    else:
+        st.cnt[S.SKIP_LOST] = 1
+
+
+@njit(cache=True)
 def _left_alone(st, balls, x, y, z):
     """Whether step 13 of Algorithm 1, as the paper states it, leaves triangle xyz alone: its
     circumcentre lies in a ball B(q). (Then Lemma 6(2) explains it: it lies within 2 d(q).)"""
@@ -170,7 +186,7 @@ def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
     if on_curve:
         if nrec != 2 or s1 < 0 or s2 < 0 or st.sc[s1] != st.sc[s2]:
             return False
-        if st.sc[s1] >= st.cnt[S.NC_REAL]:
+        if st.sc[s1] < 0 or st.sc[s1] >= st.cnt[S.NC_REAL]:  # dead, or a Section 6 arc
             return False
     a = st.sa[s1] if on_curve else -1
     b = st.sb[s2] if on_curve else -1
@@ -335,6 +351,8 @@ def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L,
                         nbr[u, f] = t
         st.treg[t] = nreg[q]
         st.tmax[t] = amax[q] if nreg[q] >= 0 else np.inf
+        if nreg[q] >= 0:
+            _note_skipped(st, t, sin2k)
         if nt[q, 0] >= 0 and nt[q, 1] >= 0 and nt[q, 2] >= 0:
             for e in range(3):
                 st.vtri[nt[q, e]] = t
@@ -543,6 +561,7 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, s
                         nbr[w, f] = t
         st.treg[t] = ru
         st.tmax[t] = amax[q]
+        _note_skipped(st, t, sin2k)
         for e in range(3):
             st.vtri[nt[q, e]] = t
     for q in range(nn, ns):

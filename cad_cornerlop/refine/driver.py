@@ -308,19 +308,22 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         removed = None
         if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
             removed = np.zeros(len(st.xy), np.bool_)
-            for cycle in range(opts.coarsen):
+            # smoothing moves the triangles' centroids, where a size function is checked
+            # exactly, and the repair then adds more points than another pass takes out
+            # (a graded disk: 1102 points after one pass, 1121 after three): one pass there
+            passes = opts.coarsen if opts.size is None else 1
+            for cycle in range(passes):
                 removed = _padded(removed, len(st.xy))  # (the repairs may grow the arrays)
                 got = _coarsen(st, opts, acute, removed)
                 if opts.size is not None:  # the exact size at the centroids, as after refinement
                     st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
                                          int(st.cnt[S.QT_DROP]))
-                if got == 0 or cycle == opts.coarsen - 1 or status != K.DONE:
+                if got == 0 or cycle == passes - 1 or status != K.DONE:
                     break
                 # relax the points left: smoothing gives their stars room for more removals
                 st, status = repair(st, _smooth(st, acute, opts.min_angle, _COARSEN_SWEEPS))
                 if status != K.DONE:
                     break
-            removed = _padded(removed, len(st.xy))
         for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
@@ -328,6 +331,8 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             st, status = repair(st, _smooth(st, acute, opts.min_angle, opts.smooth))
             if int(st.cnt[S.NV]) == nv0:  # smooth again only if the repair added points
                 break
+        if removed is not None:  # (the repairs may have grown the arrays)
+            removed = _padded(removed, len(st.xy))
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE,
                         removed=removed)
     finally:
