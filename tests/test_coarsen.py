@@ -30,10 +30,10 @@ def _areas(m):
 
 
 def _pair(source, **kw):
-    plain = cl.mesh(source, **kw) if not isinstance(source, cl.PRCC) else refine(source, Options(**kw))
-    kw["coarsen"] = True
-    fewer = cl.mesh(source, **kw) if not isinstance(source, cl.PRCC) else refine(source, Options(**kw))
-    return plain, fewer
+    def make(**k):
+        return refine(source, Options(**k)) if isinstance(source, cl.PRCC) else cl.mesh(source, **k)
+
+    return make(**kw), make(coarsen=True, **kw)
 
 
 def _same_input_points(plain, fewer):

@@ -126,6 +126,13 @@ def _ears(xy, P, m, out):
     return True
 
 
+@njit(cache=True, inline="always")
+def _twice_area(xy, tri, t):
+    a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+    return ((xy[b, 0] - xy[a, 0]) * (xy[c, 1] - xy[a, 1])
+            - (xy[b, 1] - xy[a, 1]) * (xy[c, 0] - xy[a, 0]))
+
+
 @njit(cache=True)
 def _has_edge(nt, a, b):
     for q in range(len(nt)):
@@ -215,9 +222,7 @@ def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
             return False
         star = 0.0
         for i in range(k):
-            t = T[i]
-            x, y, z = tri[t, 0], tri[t, 1], tri[t, 2]
-            star += (xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1]) - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0])
+            star += _twice_area(xy, tri, T[i])
         if 0.5 * star > (k - 2) * min(amin, st.regmax[reg0]) * (1.0 + 1e-9):
             return False
     return _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, nt,
@@ -291,7 +296,8 @@ def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L,
                 continue
             for e in range(3):
                 w = nt[q, e]
-                if w >= 0 and w != a and w != b and indiametral(ax, ay, bx, by, xy[w, 0], xy[w, 1]) <= 0.0:
+                if w >= 0 and w != a and w != b and \
+                        indiametral(ax, ay, bx, by, xy[w, 0], xy[w, 1]) <= 0.0:
                     return False
     else:
         for q in range(nn):
@@ -415,12 +421,6 @@ def coarsen(st, sin2k, balls, passes, removed):
 
 # -- edge collapse: two free Steiner points become one at their midpoint ---------------------
 
-@njit(cache=True, inline="always")
-def _twice_area(xy, tri, t):
-    a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
-    return (xy[b, 0] - xy[a, 0]) * (xy[c, 1] - xy[a, 1]) - (xy[b, 1] - xy[a, 1]) * (xy[c, 0] - xy[a, 0])
-
-
 @njit(cache=True)
 def _interior_star(st, v, T, L):
     """The star of a free point v (on no curve, off the hull, all in one region r >= 0):
@@ -513,9 +513,10 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, s
             return False
     for i in range(m):
         x, y = P[i], P[(i + 1) % m]
-        if st.vinc[x] >= 0 and st.vinc[y] >= 0 and find_sub(st.vinc, st.inext, st.sa, st.sb, x, y) >= 0:
-            if indiametral(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], wx, wy) <= 0.0:
-                return False
+        if st.vinc[x] < 0 or st.vinc[y] < 0 or find_sub(st.vinc, st.inext, st.sa, st.sb, x, y) < 0:
+            continue
+        if indiametral(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], wx, wy) <= 0.0:
+            return False
     # the fan from w (kept in slot v: xy[v]) to P, flipped to Delaunay inside P
     ox, oy = xy[v, 0], xy[v, 1]
     xy[v, 0] = wx

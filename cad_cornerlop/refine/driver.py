@@ -293,6 +293,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
         st, status = _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
+
         def repair(st, touched):
             # whatever a move spoiled (a subcurve it encroached, a triangle below kappa, an area
             # bound broken by a flip) goes back through rules 11-13. Only the rewritten
