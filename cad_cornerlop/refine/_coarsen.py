@@ -171,7 +171,47 @@ def _left_alone(st, balls, x, y, z):
 
 
 @njit(cache=True)
-def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
+def _commit(st, sl, ns, nt, nn, nnb, O, nreg, amax, sin2k):
+    """Write the new triangles ``nt[:nn]`` into the slots ``sl[:nn]`` and kill ``sl[nn:ns]``.
+    ``nnb[q, e]``: the new triangle across the edge opposite vertex e, or ``-2 - i`` for the
+    outer triangle ``O[i]`` (whose pointer back is updated); regions ``nreg``, area bounds
+    ``amax`` (domain triangles), a triangle left below kappa noted as skipped."""
+    tri, nbr = st.tri, st.nbr
+    for q in range(nn):
+        t = sl[q]
+        for e in range(3):
+            tri[t, e] = nt[q, e]
+    for q in range(nn):
+        t = sl[q]
+        for e in range(3):
+            o = nnb[q, e]
+            if o >= 0:
+                nbr[t, e] = sl[o]
+                continue
+            w = O[-2 - o]
+            nbr[t, e] = w
+            x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
+            for f in range(3):  # w's edge y -> x now faces t
+                if tri[w, (f + 1) % 3] == y and tri[w, (f + 2) % 3] == x:
+                    nbr[w, f] = t
+        st.treg[t] = nreg[q]
+        st.tmax[t] = amax[q] if nreg[q] >= 0 else np.inf
+        if nreg[q] >= 0:
+            _note_skipped(st, t, sin2k)
+        if nt[q, 0] >= 0 and nt[q, 1] >= 0 and nt[q, 2] >= 0:
+            for e in range(3):
+                st.vtri[nt[q, e]] = t
+    for q in range(nn, ns):
+        t = sl[q]
+        for e in range(3):
+            tri[t, e] = -1
+            nbr[t, e] = -1
+        st.treg[t] = S.OUTSIDE
+        st.tq[t] = 0
+
+
+@njit(cache=True)
+def _try_remove(st, v, sin2k, balls, T, L, P, O, nt, nreg, nnb, amax, todo):
     """Remove vertex v if the mesh keeps its guarantees; True if removed."""
     tri, nbr, xy = st.tri, st.nbr, st.xy
     k = _star(tri, nbr, st.vtri, v, T, L)
@@ -225,12 +265,12 @@ def _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
             star += _twice_area(xy, tri, T[i])
         if 0.5 * star > (k - 2) * min(amin, st.regmax[reg0]) * (1.0 + 1e-9):
             return False
-    return _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, nt,
+    return _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, O, nt,
                    nreg, nnb, amax, todo)
 
 
 @njit(cache=True)
-def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, nt, nreg,
+def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L, P, O, nt, nreg,
             nnb, amax, todo):
     """Fill the star of v (k triangles, the ghost at link index g or -1) with Delaunay ears and
     commit if every check passes; True if v is gone."""
@@ -322,53 +362,24 @@ def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L,
         if area > amax[q]:
             return False
     # neighbours: a link edge L[i] -> L[i+1] faces the old outer triangle, others pair up
+    for i in range(k):
+        t = T[i]
+        O[i] = nbr[t, vindex(tri, t, v)]
     for q in range(nn):
         for e in range(3):
             x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
-            found = -1
+            found = False
             for i in range(k):
                 if L[i] == x and L[(i + 1) % k] == y:
-                    t = T[i]
-                    found = nbr[t, vindex(tri, t, v)]
-                    nnb[q, e] = -2 - found  # outer triangle, encoded
+                    nnb[q, e] = -2 - i  # the link edge i: faces O[i]
+                    found = True
                     break
-            if found < 0:
+            if not found:
                 o = _has_edge(nt[:nn], y, x)
                 if o < 0:
                     return False
                 nnb[q, e] = o
-    # commit: new triangles in T[:nn]; the two spare slots die
-    for q in range(nn):
-        t = T[q]
-        for e in range(3):
-            tri[t, e] = nt[q, e]
-    for q in range(nn):
-        t = T[q]
-        for e in range(3):
-            o = nnb[q, e]
-            if o >= 0:
-                nbr[t, e] = T[o]
-            else:
-                u = -2 - o
-                nbr[t, e] = u
-                x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
-                for f in range(3):  # u's edge y -> x now faces t
-                    if tri[u, (f + 1) % 3] == y and tri[u, (f + 2) % 3] == x:
-                        nbr[u, f] = t
-        st.treg[t] = nreg[q]
-        st.tmax[t] = amax[q] if nreg[q] >= 0 else np.inf
-        if nreg[q] >= 0:
-            _note_skipped(st, t, sin2k)
-        if nt[q, 0] >= 0 and nt[q, 1] >= 0 and nt[q, 2] >= 0:
-            for e in range(3):
-                st.vtri[nt[q, e]] = t
-    for i in range(nn, k):
-        t = T[i]
-        for e in range(3):
-            tri[t, e] = -1
-            nbr[t, e] = -1
-        st.treg[t] = S.OUTSIDE
-        st.tq[t] = 0
+    _commit(st, T, k, nt, nn, nnb, O, nreg, amax, sin2k)
     st.vtri[v] = -1
     for i in range(k):
         if L[i] >= 0:
@@ -396,6 +407,7 @@ def coarsen(st, sin2k, balls, passes, removed):
     T = np.empty(MAXK, np.int64)
     L = np.empty(MAXK, np.int64)
     P = np.empty(MAXK, np.int64)
+    O = np.empty(MAXK, np.int64)
     nt = np.empty((MAXK, 3), np.int64)
     nreg = np.empty(MAXK, np.int64)
     nnb = np.empty((MAXK, 3), np.int64)
@@ -410,7 +422,7 @@ def coarsen(st, sin2k, balls, passes, removed):
             if removed[v] or not todo[v]:
                 continue
             todo[v] = False
-            if _try_remove(st, v, sin2k, balls, T, L, P, nt, nreg, nnb, amax, todo):
+            if _try_remove(st, v, sin2k, balls, T, L, P, O, nt, nreg, nnb, amax, todo):
                 removed[v] = True
                 got += 1
         total += got
@@ -440,7 +452,7 @@ def _interior_star(st, v, T, L):
 
 
 @njit(cache=True)
-def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, sl, todo):
+def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nreg, nnb, amax, sl, todo):
     """Replace the free Steiner points u and v (a mesh edge) by one point at their midpoint,
     kept in v's slot, if the mesh keeps its guarantees; True if done.
 
@@ -544,34 +556,8 @@ def _try_collapse(st, u, v, sin2k, balls, Tu, Lu, Tv, Lv, P, O, nt, nnb, amax, s
             sl[ns] = t
             ns += 1
     for q in range(nn):
-        t = sl[q]
-        for e in range(3):
-            tri[t, e] = nt[q, e]
-    for q in range(nn):
-        t = sl[q]
-        for e in range(3):
-            o = nnb[q, e]
-            if o >= 0:
-                nbr[t, e] = sl[o]
-            else:
-                w = O[-2 - o]
-                nbr[t, e] = w
-                x, y = nt[q, (e + 1) % 3], nt[q, (e + 2) % 3]
-                for f in range(3):
-                    if tri[w, (f + 1) % 3] == y and tri[w, (f + 2) % 3] == x:
-                        nbr[w, f] = t
-        st.treg[t] = ru
-        st.tmax[t] = amax[q]
-        _note_skipped(st, t, sin2k)
-        for e in range(3):
-            st.vtri[nt[q, e]] = t
-    for q in range(nn, ns):
-        t = sl[q]
-        for e in range(3):
-            tri[t, e] = -1
-            nbr[t, e] = -1
-        st.treg[t] = S.OUTSIDE
-        st.tq[t] = 0
+        nreg[q] = ru
+    _commit(st, sl, ns, nt, nn, nnb, O, nreg, amax, sin2k)
     st.vtri[u] = -1
     for q in range(nn):
         for e in range(3):
@@ -682,6 +668,7 @@ def collapse(st, sin2k, balls, passes, removed):
     P = np.empty(2 * MAXK, np.int64)
     O = np.empty(2 * MAXK, np.int64)
     nt = np.empty((2 * MAXK, 3), np.int64)
+    nreg = np.empty(MAXK, np.int64)
     nnb = np.empty((MAXK, 3), np.int64)
     amax = np.empty(MAXK, np.float64)
     sl = np.empty(2 * MAXK, np.int64)
@@ -717,8 +704,8 @@ def collapse(st, sin2k, balls, passes, removed):
                     j -= 1
             for i in range(min(nk, NTRY)):
                 u = nbrs[i]
-                if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nnb, amax,
-                                 sl, todo):
+                if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nreg, nnb,
+                                 amax, sl, todo):
                     removed[u] = True
                     st.cnt[S.N_COLLAPSE] += 1
                     got += 1
