@@ -3,10 +3,12 @@
 ``python -m cad_cornerlop.bench refine [--quick] [--only counts,square,gmsh,scaling]``
 
 - counts: points at the same minimum angle (20.7 and 30 degrees, no size limit) on straight
-  inputs, ours / Triangle's (Triangle uses off-centres; so do we by default);
+  inputs, ours (Algorithm 1, coarsen, lop_angle=60, optimal points, all three) / Triangle's
+  (-q and -D; Triangle uses off-centres, so do we by default);
 - square: a unit square with a 256-gon hole at max_area 1e-6 (~1.4M triangles), time ratio;
-- gmsh: a CAD plate with arcs at ~1M triangles, ours vs gmsh's Frontal-Delaunay (algorithm 6),
-  time per triangle and the minimum angle of each;
+- gmsh: a CAD plate with arcs at ~1M triangles, ours (default, min_angle=33, the quality
+  settings, one coarsening pass) vs gmsh's Frontal-Delaunay (algorithm 6), time per triangle
+  and the minimum angle of each;
 - scaling: time from 1e4 to 1e6 triangles (ours and Triangle's) on the square with the hole.
 
 Times are the best of ``--repeat`` runs after a warm-up (compilation excluded).
@@ -237,6 +239,8 @@ def bench_gmsh(repeat, n_target=1_000_000):
     n_curves = len(cl.to_prcc(sk)[0].curves)
     t_q, mq = _best(lambda: cl.mesh(sk, max_area=a, min_angle=34.0, offcenter_angle=42.0, smooth=6,
                                     max_edge={c: h_q for c in range(n_curves)}), repeat)
+    # fewer points for the same bounds: one coarsening pass (removals and edge collapses)
+    t_c, mc = _best(lambda: cl.mesh(sk, max_area=a, coarsen=1), repeat)
 
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "plate.brep")
@@ -268,6 +272,9 @@ def bench_gmsh(repeat, n_target=1_000_000):
           f"min angle {m33.angles().min():.2f}  (min_angle=33)")
     print(f"ours  {t_q:7.3f} s  {mq.n_triangles:9d} triangles  {1e6 * t_q / mq.n_triangles:6.3f} us/tri  "
           f"min angle {mq.angles().min():.2f}  (min_angle=34, offcenter_angle=42, max_edge=h, smooth=6)")
+    print(f"ours  {t_c:7.3f} s  {mc.n_triangles:9d} triangles  {1e6 * t_c / mc.n_triangles:6.3f} us/tri  "
+          f"min angle {mc.angles().min():.2f}  (coarsen=1: {1 - mc.n_triangles / m.n_triangles:.1%} fewer "
+          f"triangles than the default, {t_c / t_ours:.1f}x its time)")
     print(f"gmsh  {t_gmsh:7.3f} s  {len(tri):9d} triangles  {1e6 * t_gmsh / len(tri):6.3f} us/tri  "
           f"min angle {_min_angle(xyz, tri):.2f}")
     per = (t_gmsh / len(tri)) / (t_ours / m.n_triangles)
