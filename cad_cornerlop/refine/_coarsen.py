@@ -26,11 +26,13 @@ driver compacts the vertex ids when it builds the Mesh.
 
 After the removals, edge collapses (:func:`collapse`): two free Steiner points joined by an
 edge (on no curve, off the hull, in one region) become one point at their midpoint. The union
-of their stars is refilled by Delaunay ears, the midpoint goes in by Bowyer-Watson among the
-new triangles, and the same checks apply, with Delaunay checked outright: every new triangle's
-circumcircle holds no polygon vertex, every polygon edge is locally Delaunay against the
-triangle outside it (so, by the Delaunay lemma, the whole mesh is Delaunay), and the midpoint
-lies in no outer circumcircle, no ball and no diametral disk of a subcurve.
+of their stars is refilled by the fan from the midpoint (which must see the whole polygon) and
+Lawson-flipped until every inner edge is locally Delaunay; the same kappa and area checks
+apply, and every polygon edge must be locally Delaunay against the triangle outside it, so by
+the Delaunay lemma the whole mesh is Delaunay. The midpoint lies in no ball and in no diametral
+disk of a subcurve on the polygon (only those can hold it, the mesh being Delaunay).
+
+Dead triangle slots are not reused (``cnt[NT]`` keeps them; two per removal or collapse).
 
 The driver (``refine``) runs removals and collapses ``coarsen`` times, with three sweeps of
 angle smoothing and the repair by rules 11-13 in between: stars the smoothing relaxed have room
