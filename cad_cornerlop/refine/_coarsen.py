@@ -161,15 +161,30 @@ def _note_skipped(st, t, sin2k):
 
 
 @njit(cache=True)
-def _left_alone(st, balls, x, y, z):
+def _left_alone(xy, bd2, balls, x, y, z):
     """Whether step 13 of Algorithm 1, as the paper states it, leaves triangle xyz alone: its
     circumcentre lies in a ball B(q). (Then Lemma 6(2) explains it: it lies within 2 d(q).)"""
-    xy = st.xy
     cx, cy = circumcenter(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1])
     for q in balls:
-        if (cx - xy[q, 0]) ** 2 + (cy - xy[q, 1]) ** 2 < st.bd2[q]:
+        if (cx - xy[q, 0]) ** 2 + (cy - xy[q, 1]) ** 2 < bd2[q]:
             return True
     return False
+
+
+@njit(cache=True, inline="always")
+def _fits(xy, bd2, regmax, hgrid, hpar, balls, x, y, z, r, amin, sin2k):
+    """The area bound of a new triangle xyz of region r if it may stay: counter-clockwise in
+    floats, kappa met (or its circumcentre in a ball: step 13 leaves it), its area within the
+    region's max area, the size function at its centroid and ``amin``; else -1. (Arrays, not
+    the state tuple: a call taking the tuple pays a reference count per array.)"""
+    ax, ay, bx, by, cx, cy = xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1]
+    s2m = sin2_min_angle(ax, ay, bx, by, cx, cy)
+    if s2m < 0.0 or (s2m < sin2k and not _left_alone(xy, bd2, balls, x, y, z)):
+        return -1.0
+    bound = min(amin, regmax[r], grid_area(hgrid, hpar, (ax + bx + cx) / 3.0, (ay + by + cy) / 3.0))
+    if 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax)) > bound:
+        return -1.0
+    return bound
 
 
 @njit(cache=True)
@@ -353,15 +368,9 @@ def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L,
             return False
         if nreg[q] < 0:
             continue
-        s2m = sin2_min_angle(xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1], xy[z, 0], xy[z, 1])
-        if s2m < sin2k and not _left_alone(st, balls, x, y, z):
-            return False
-        area = 0.5 * ((xy[y, 0] - xy[x, 0]) * (xy[z, 1] - xy[x, 1])
-                      - (xy[y, 1] - xy[x, 1]) * (xy[z, 0] - xy[x, 0]))
-        amax[q] = min(amin, st.regmax[nreg[q]],
-                      grid_area(st.hgrid, st.hpar, (xy[x, 0] + xy[y, 0] + xy[z, 0]) / 3.0,
-                                (xy[x, 1] + xy[y, 1] + xy[z, 1]) / 3.0))
-        if area > amax[q]:
+        amax[q] = _fits(xy, st.bd2, st.regmax, st.hgrid, st.hpar, balls, x, y, z, nreg[q], amin,
+                        sin2k)
+        if amax[q] < 0.0:
             return False
     # neighbours: a link edge L[i] -> L[i+1] faces the old outer triangle, others pair up
     for i in range(k):
@@ -397,40 +406,6 @@ def _refill(st, v, k, g, on_curve, a, b, s1, s2, reg0, amin, sin2k, balls, T, L,
         st.sa[s2] = -1
         st.sb[s2] = -1
     return True
-
-
-@njit(cache=True)
-def coarsen(st, sin2k, balls, passes, removed):
-    """Up to ``passes`` sweeps over the Steiner points, newest first (after the first, over
-    the neighbours of the points the previous sweep removed); ``removed[v]`` is set
-    for every point taken out. ``balls``: the lopped input points (a new triangle below kappa
-    is allowed if its circumcentre is in one of their balls, the paper's step-13 condition for
-    leaving a triangle alone). Returns how many were removed."""
-    T = np.empty(MAXK, np.int64)
-    L = np.empty(MAXK, np.int64)
-    P = np.empty(MAXK, np.int64)
-    O = np.empty(MAXK, np.int64)
-    nt = np.empty((MAXK, 3), np.int64)
-    nreg = np.empty(MAXK, np.int64)
-    nnb = np.empty((MAXK, 3), np.int64)
-    amax = np.empty(MAXK, np.float64)
-    n_in = st.cnt[S.N_IN]
-    nv = st.cnt[S.NV]
-    todo = np.ones(nv, np.bool_)  # cleared when tried, set again when a neighbour goes
-    total = 0
-    for _ in range(passes):
-        got = 0
-        for v in range(nv - 1, n_in - 1, -1):
-            if removed[v] or not todo[v]:
-                continue
-            todo[v] = False
-            if _try_remove(st, v, sin2k, balls, T, L, P, O, nt, nreg, nnb, amax, todo):
-                removed[v] = True
-                got += 1
-        total += got
-        if got == 0:
-            break
-    return total
 
 
 # -- edge collapse: two free Steiner points become one at their midpoint ---------------------
@@ -630,15 +605,9 @@ def _check_local(st, nt, ln, nn, O, r, amin, sin2k, balls, amax):
     Delaunay)."""
     xy = st.xy
     for q in range(nn):
-        a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
-        ax, ay, bx, by, cx, cy = xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1]
-        s2m = sin2_min_angle(ax, ay, bx, by, cx, cy)
-        if s2m < sin2k and not (s2m >= 0.0 and _left_alone(st, balls, a, b, c)):
-            return False
-        area = 0.5 * ((bx - ax) * (cy - ay) - (by - ay) * (cx - ax))
-        amax[q] = min(amin, st.regmax[r], grid_area(st.hgrid, st.hpar, (ax + bx + cx) / 3.0,
-                                                     (ay + by + cy) / 3.0))
-        if area > amax[q]:
+        amax[q] = _fits(xy, st.bd2, st.regmax, st.hgrid, st.hpar, balls, nt[q, 0], nt[q, 1],
+                        nt[q, 2], r, amin, sin2k)
+        if amax[q] < 0.0:
             return False
     for q in range(nn):
         a, b, c = nt[q, 0], nt[q, 1], nt[q, 2]
@@ -659,10 +628,42 @@ def _check_local(st, nt, ln, nn, O, r, amin, sin2k, balls, amax):
 
 
 @njit(cache=True)
-def collapse(st, sin2k, balls, passes, removed):
-    """Up to ``passes`` sweeps of edge collapses over the free Steiner points, newest first:
-    v and a neighbour u become one point at their midpoint (in v's slot; u is marked in
-    ``removed``). Returns how many collapses were made."""
+def _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt, nreg, nnb, amax,
+                 sl, nbrs, d2, todo):
+    """Collapse the free Steiner point v with one of its NTRY nearest free Steiner neighbours;
+    the neighbour that went, or -1."""
+    k, r = _interior_star(st, v, T1, L1)
+    if k < 0:
+        return -1
+    # the neighbours by distance, nearest first (the likeliest pair to merge)
+    nk = 0
+    for i in range(k):
+        u = L1[i]
+        if u < n_in or removed[u]:
+            continue
+        d2[nk] = (st.xy[u, 0] - st.xy[v, 0]) ** 2 + (st.xy[u, 1] - st.xy[v, 1]) ** 2
+        nbrs[nk] = u
+        nk += 1
+    for i in range(1, nk):  # insertion sort (k is small)
+        j = i
+        while j > 0 and d2[j - 1] > d2[j]:
+            d2[j - 1], d2[j] = d2[j], d2[j - 1]
+            nbrs[j - 1], nbrs[j] = nbrs[j], nbrs[j - 1]
+            j -= 1
+    for i in range(min(nk, NTRY)):
+        u = nbrs[i]
+        if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nreg, nnb, amax, sl,
+                         todo):
+            return u
+    return -1
+
+
+@njit(cache=True)
+def _sweeps(st, sin2k, balls, passes, removed, merge):
+    """Up to ``passes`` sweeps over the Steiner points, newest first; after the first, only
+    over the points whose star changed (the neighbours of the points that went). Each point
+    is removed (``merge`` False) or collapsed with a neighbour (True); ``removed`` marks the
+    points that went. Returns how many went."""
     T1 = np.empty(MAXK, np.int64)
     L1 = np.empty(MAXK, np.int64)
     T2 = np.empty(MAXK, np.int64)
@@ -678,7 +679,7 @@ def collapse(st, sin2k, balls, passes, removed):
     d2 = np.empty(MAXK, np.float64)
     n_in = st.cnt[S.N_IN]
     nv = st.cnt[S.NV]
-    todo = np.ones(nv, np.bool_)
+    todo = np.ones(nv, np.bool_)  # cleared when tried, set again when a neighbour goes
     total = 0
     for _ in range(passes):
         got = 0
@@ -686,33 +687,31 @@ def collapse(st, sin2k, balls, passes, removed):
             if removed[v] or not todo[v]:
                 continue
             todo[v] = False
-            k, r = _interior_star(st, v, T1, L1)
-            if k < 0:
-                continue
-            # the neighbours by distance, nearest first (the likeliest pair to merge)
-            nk = 0
-            for i in range(k):
-                u = L1[i]
-                if u < n_in or removed[u]:
-                    continue
-                d2[nk] = (st.xy[u, 0] - st.xy[v, 0]) ** 2 + (st.xy[u, 1] - st.xy[v, 1]) ** 2
-                nbrs[nk] = u
-                nk += 1
-            for i in range(1, nk):  # insertion sort (k is small)
-                j = i
-                while j > 0 and d2[j - 1] > d2[j]:
-                    d2[j - 1], d2[j] = d2[j], d2[j - 1]
-                    nbrs[j - 1], nbrs[j] = nbrs[j], nbrs[j - 1]
-                    j -= 1
-            for i in range(min(nk, NTRY)):
-                u = nbrs[i]
-                if _try_collapse(st, u, v, sin2k, balls, T1, L1, T2, L2, P, O, nt, nreg, nnb,
-                                 amax, sl, todo):
+            if merge:
+                u = _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt,
+                                 nreg, nnb, amax, sl, nbrs, d2, todo)
+                if u >= 0:
                     removed[u] = True
                     st.cnt[S.N_COLLAPSE] += 1
                     got += 1
-                    break
+            elif _try_remove(st, v, sin2k, balls, T1, L1, P, O, nt, nreg, nnb, amax, todo):
+                removed[v] = True
+                got += 1
         total += got
         if got == 0:
             break
     return total
+
+
+def coarsen(st, sin2k, balls, passes, removed):
+    """Point removals: up to ``passes`` sweeps (see :func:`_sweeps`). ``balls``: the lopped
+    input points (a new triangle below kappa is allowed if its circumcentre is in one of their
+    balls, the paper's step-13 condition for leaving a triangle alone). Returns how many went."""
+    return _sweeps(st, sin2k, balls, passes, removed, False)
+
+
+def collapse(st, sin2k, balls, passes, removed):
+    """Edge collapses: up to ``passes`` sweeps over the free Steiner points, v and a neighbour
+    u becoming one point at their midpoint (in v's slot; u is marked in ``removed``). Returns
+    how many collapses were made."""
+    return _sweeps(st, sin2k, balls, passes, removed, True)
