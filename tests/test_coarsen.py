@@ -262,7 +262,7 @@ def test_command_line_flag(tmp_path, capsys):
     assert counts[1] < counts[0]
 
 
-def test_arrays_growing_after_coarsening_keep_the_removed_mask_aligned(monkeypatch):
+def test_arrays_growing_after_coarsening_still_renumber_the_points(monkeypatch):
     """A repair after coarsening that needs many points (forced here: the final smoothing
     tightens every area bound) grows the arrays; the mesh still comes out, renumbered right."""
     from cad_cornerlop.refine import driver

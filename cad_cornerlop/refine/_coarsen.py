@@ -628,7 +628,7 @@ def _check_local(st, nt, ln, nn, O, r, amin, sin2k, balls, amax):
 
 
 @njit(cache=True)
-def _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt, nreg, nnb, amax,
+def _collapse_at(st, v, sin2k, balls, n_in, T1, L1, T2, L2, P, O, nt, nreg, nnb, amax,
                  sl, nbrs, d2, todo):
     """Collapse the free Steiner point v with one of its NTRY nearest free Steiner neighbours;
     the neighbour that went, or -1."""
@@ -639,7 +639,7 @@ def _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt, n
     nk = 0
     for i in range(k):
         u = L1[i]
-        if u < n_in or removed[u]:
+        if u < n_in or st.vtri[u] < 0:
             continue
         d2[nk] = (st.xy[u, 0] - st.xy[v, 0]) ** 2 + (st.xy[u, 1] - st.xy[v, 1]) ** 2
         nbrs[nk] = u
@@ -659,11 +659,11 @@ def _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt, n
 
 
 @njit(cache=True)
-def _sweeps(st, sin2k, balls, passes, removed, merge):
+def _sweeps(st, sin2k, balls, passes, merge):
     """Up to ``passes`` sweeps over the Steiner points, newest first; after the first, only
     over the points whose star changed (the neighbours of the points that went). Each point
-    is removed (``merge`` False) or collapsed with a neighbour (True); ``removed`` marks the
-    points that went. Returns how many went."""
+    is removed (``merge`` False) or collapsed with a neighbour (True); a point that went has
+    ``vtri = -1``. Returns how many went."""
     T1 = np.empty(MAXK, np.int64)
     L1 = np.empty(MAXK, np.int64)
     T2 = np.empty(MAXK, np.int64)
@@ -684,18 +684,16 @@ def _sweeps(st, sin2k, balls, passes, removed, merge):
     for _ in range(passes):
         got = 0
         for v in range(nv - 1, n_in - 1, -1):
-            if removed[v] or not todo[v]:
+            if st.vtri[v] < 0 or not todo[v]:
                 continue
             todo[v] = False
             if merge:
-                u = _collapse_at(st, v, sin2k, balls, n_in, removed, T1, L1, T2, L2, P, O, nt,
+                u = _collapse_at(st, v, sin2k, balls, n_in, T1, L1, T2, L2, P, O, nt,
                                  nreg, nnb, amax, sl, nbrs, d2, todo)
                 if u >= 0:
-                    removed[u] = True
                     st.cnt[S.N_COLLAPSE] += 1
                     got += 1
             elif _try_remove(st, v, sin2k, balls, T1, L1, P, O, nt, nreg, nnb, amax, todo):
-                removed[v] = True
                 got += 1
         total += got
         if got == 0:
@@ -703,15 +701,15 @@ def _sweeps(st, sin2k, balls, passes, removed, merge):
     return total
 
 
-def coarsen(st, sin2k, balls, passes, removed):
+def coarsen(st, sin2k, balls, passes):
     """Point removals: up to ``passes`` sweeps (see :func:`_sweeps`). ``balls``: the lopped
     input points (a new triangle below kappa is allowed if its circumcentre is in one of their
     balls, the paper's step-13 condition for leaving a triangle alone). Returns how many went."""
-    return _sweeps(st, sin2k, balls, passes, removed, False)
+    return _sweeps(st, sin2k, balls, passes, False)
 
 
-def collapse(st, sin2k, balls, passes, removed):
+def collapse(st, sin2k, balls, passes):
     """Edge collapses: up to ``passes`` sweeps over the free Steiner points, v and a neighbour
-    u becoming one point at their midpoint (in v's slot; u is marked in ``removed``). Returns
+    u becoming one point at their midpoint (in v's slot; u gets ``vtri = -1``). Returns
     how many collapses were made."""
-    return _sweeps(st, sin2k, balls, passes, removed, True)
+    return _sweeps(st, sin2k, balls, passes, True)

@@ -306,16 +306,13 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             st, status = _run(st, margin, work, progress, est)
             return _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
 
-        removed = None
         if opts.coarsen and status == K.DONE:  # before smoothing, which then polishes the rest
-            removed = np.zeros(len(st.xy), np.bool_)
             # smoothing moves the triangles' centroids, where a size function is checked
             # exactly, and the repair then adds more points than another pass takes out
             # (a graded disk: 1102 points after one pass, 1121 after three): one pass there
             passes = opts.coarsen if opts.size is None else 1
             for cycle in range(passes):
-                removed = _padded(removed, len(st.xy))  # (the repairs may grow the arrays)
-                got = _coarsen(st, opts, acute, removed)
+                got = _coarsen(st, opts, acute)
                 if opts.size is not None:  # the exact size at the centroids, as after refinement
                     st, status = _rounds(st, status, opts, regmax, margin, work, progress, est,
                                          int(st.cnt[S.QT_DROP]))
@@ -332,10 +329,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             st, status = repair(st, _smooth(st, acute, opts.min_angle, opts.smooth))
             if int(st.cnt[S.NV]) == nv0:  # smooth again only if the repair added points
                 break
-        if removed is not None:  # (the repairs may have grown the arrays)
-            removed = _padded(removed, len(st.xy))
-        mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE,
-                        removed=removed)
+        mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
     finally:
         _curves.PY_CURVES[:] = []
     if status != K.DONE:
@@ -352,25 +346,16 @@ _COARSEN_PASSES = 3
 _COARSEN_SWEEPS = 3
 
 
-def _coarsen(st, opts, acute, removed) -> int:
+def _coarsen(st, opts, acute) -> int:
     """Remove the Steiner points the mesh does not need (``_coarsen.coarsen``), then merge
-    pairs of free ones (``_coarsen.collapse``); marks the points gone in ``removed`` and
-    returns how many went."""
+    pairs of free ones (``_coarsen.collapse``); returns how many went (they keep their slots,
+    with ``vtri = -1``)."""
     from . import _coarsen as C
 
     sin2k = math.sin(math.radians(opts.min_angle)) ** 2
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
-    got = int(C.coarsen(st, sin2k, balls, _COARSEN_PASSES, removed))
-    return got + int(C.collapse(st, sin2k, balls, _COARSEN_PASSES, removed))
-
-
-def _padded(mask, n):
-    """``mask`` extended with False to length n (the arrays grew)."""
-    if len(mask) >= n:
-        return mask
-    out = np.zeros(n, np.bool_)
-    out[: len(mask)] = mask
-    return out
+    got = int(C.coarsen(st, sin2k, balls, _COARSEN_PASSES))
+    return got + int(C.collapse(st, sin2k, balls, _COARSEN_PASSES))
 
 
 _GRID = 384
@@ -416,7 +401,7 @@ def _apply_size(st, size, regmax) -> int:
     return int(K.requeue_bad(st))
 
 
-def _to_mesh(st, pr, prcc, parent, acute, opts, completed, removed=None) -> Mesh:
+def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
     nv, nt, ns = (int(st.cnt[i]) for i in (S.NV, S.NT, S.NS))
     tri = st.tri[:nt]
     # (column by column: numpy's min over an axis of length 3 is ~10x slower)
@@ -427,9 +412,9 @@ def _to_mesh(st, pr, prcc, parent, acute, opts, completed, removed=None) -> Mesh
     edges = np.stack([st.sa[real], st.sb[real]], axis=1)
     points = st.xy[:nv]
     n_removed = 0
-    if removed is not None and removed[:nv].any():
+    alive = st.vtri[:nv] >= 0 if opts.coarsen else None  # coarsening's points have vtri -1
+    if alive is not None and not alive.all():
         # coarsening took points out: renumber the rest (input points come first and stay)
-        alive = ~removed[:nv]
         n_removed = int(nv - alive.sum())
         new_id = np.cumsum(alive) - 1
         points = points[alive]
