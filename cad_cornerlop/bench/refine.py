@@ -36,19 +36,14 @@ def _best(f, repeat):
     return best, out
 
 
-def _smallest_angles(points, tri):
-    """Smallest angle of each triangle, degrees."""
+def _min_angle(points, tri):
     p = points[tri][:, :, :2]
     e = [p[:, (i + 2) % 3] - p[:, (i + 1) % 3] for i in range(3)]
     ang = []
     for i in range(3):
         u, v = -e[(i + 1) % 3], e[(i + 2) % 3]
         ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), (u * v).sum(1))))
-    return np.min(ang, axis=0)
-
-
-def _min_angle(points, tri):
-    return float(_smallest_angles(points, tri).min())
+    return float(np.min(ang))
 
 
 def square_with_polygon_hole(n=256):
@@ -99,7 +94,10 @@ COUNT_CONFIGS = {
 
 
 def _below(points, tri, kappa):
-    return int((_smallest_angles(points, tri) < kappa - 1e-9).sum())
+    """Triangles with an angle below kappa (the invariant checker's test)."""
+    from ..verify import _smallest_angle_below
+
+    return int(_smallest_angle_below(np.asarray(points, float)[tri][:, :, :2], kappa).sum())
 
 
 def bench_counts(repeat):
