@@ -218,6 +218,18 @@ def _edge_keys(a, b, n):
     return lo * n + hi
 
 
+def encroached_edges(pts, edges, tree=None):
+    """(edge, point) pairs with the point in the edge's closed diametral disk (exact test),
+    the edge's own end points excepted; ``tree`` a k-d tree of ``pts`` if one is at hand."""
+    tree = cKDTree(pts) if tree is None else tree
+    a, b = pts[edges[:, 0]], pts[edges[:, 1]]
+    q, j = _pairs_within(tree, 0.5 * (a + b), 0.5 * np.hypot(*(b - a).T))
+    own = (edges[q] == j[:, None]).any(1)
+    q, j = q[~own], j[~own]
+    enc = indiametral_many(a[q], b[q], pts[j]) <= 0
+    return q[enc], j[enc]
+
+
 def _check_curves(mesh, tree, rep):
     pts, tri = mesh.points, mesh.triangles
     n = len(pts)
@@ -237,13 +249,9 @@ def _check_curves(mesh, tree, rep):
     if missing.any():
         rep.fail(f"{int(missing.sum())} curve edges are not mesh edges (first: edge {int(np.flatnonzero(missing)[0])})")
     # empty closed diametral disks (Lemma 6(1))
-    a, b = pts[edges[:, 0]], pts[edges[:, 1]]
-    q, j = _pairs_within(tree, 0.5 * (a + b), 0.5 * np.hypot(*(b - a).T))
-    own = (edges[q] == j[:, None]).any(1)
-    q, j = q[~own], j[~own]
-    enc = indiametral_many(a[q], b[q], pts[j]) <= 0
-    if enc.any():
-        rep.fail(f"{int(np.unique(q[enc]).size)} curve edges are encroached (first: edge {int(q[enc][0])}, point {int(j[enc][0])})")
+    q, j = encroached_edges(pts, edges, tree)
+    if len(q):
+        rep.fail(f"{int(np.unique(q).size)} curve edges are encroached (first: edge {int(q[0])}, point {int(j[0])})")
     # vertices on the true curves, edges tiling each curve's interval
     par = mesh.edge_param
     if par is not None and len(par) == len(edges):

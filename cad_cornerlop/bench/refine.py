@@ -24,6 +24,8 @@ import time
 
 import numpy as np
 
+from ..verify import _smallest_angle_below, encroached_edges, explain
+
 PROVEN = math.degrees(math.asin(1 / (2 * math.sqrt(2))))
 
 
@@ -95,9 +97,35 @@ COUNT_CONFIGS = {
 
 def _below(points, tri, kappa):
     """Triangles with an angle below kappa (the invariant checker's test)."""
-    from ..verify import _smallest_angle_below
-
     return int(_smallest_angle_below(np.asarray(points, float)[tri][:, :, :2], kappa).sum())
+
+
+def _encroached(r):
+    """Subsegments of a Triangle output with a vertex in their closed diametral disk (the
+    invariant checker's test): where its output falls short of Lemma 6(1)."""
+    q, _ = encroached_edges(np.asarray(r["vertices"], float), np.asarray(r["segments"], np.int64))
+    return int(np.unique(q).size)
+
+
+def _unexplained(r, prcc, kappa):
+    """Triangles of a Triangle output below kappa that Lemma 6(2) does not explain even with
+    the largest balls Algorithm 1 starts with: not within 2 d_0(p) of an acute input corner p,
+    d_0(p) = (sqrt 2 - 1) lfs_0(p) (the invariant checker's test, :func:`~..verify.explain`)."""
+    from types import SimpleNamespace
+
+    from scipy.spatial import cKDTree
+
+    v, t = np.asarray(r["vertices"], float), np.asarray(r["triangles"], np.int64)
+    below = np.flatnonzero(_smallest_angle_below(v[t], kappa))
+    pts = np.asarray(prcc.points, float)
+    corners = np.flatnonzero(prcc.acute_corners(90.0))
+    if not len(below) or not len(corners):
+        return len(below)
+    lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1]
+    probe = SimpleNamespace(points=np.vstack([v, pts[corners]]), triangles=t,
+                            lopped=len(v) + np.arange(len(corners)),
+                            ball_radius=(math.sqrt(2.0) - 1.0) * lfs0)
+    return int((explain(probe, below) < 0).sum())
 
 
 def bench_counts(repeat):
@@ -105,7 +133,10 @@ def bench_counts(repeat):
     optimal points; all three: "lean") against Triangle (-q: constrained, no guarantee next to
     small input angles) and Triangle -D (conforming Delaunay, diametral circles: the same output
     contract as ours). ``below``: triangles under the angle in Triangle's meshes (ours: only
-    within 2 d(p) of a lopped corner, Lemma 6(2))."""
+    within 2 d(p) of a lopped corner, Lemma 6(2)); ``enc``: Triangle's subsegments with a vertex
+    in their closed diametral disk (ours: none, Lemma 6(1)). Triangle computes encroachment on
+    the domain's side only, so -D leaves segments next to holes encroached from inside the hole.
+    A row where both are 0 for Triangle -D is one where its output has our guarantees."""
     import triangle
 
     from ..options import Options
@@ -114,8 +145,9 @@ def bench_counts(repeat):
     names = list(COUNT_CONFIGS)
     print("\n== point counts at the same minimum angle (no size limit) ==")
     print(f"{'input':26s} {'angle':>5s} " + " ".join(f"{n:>7s}" for n in names)
-          + f" {'Tri':>6s} {'Tri-D':>6s}  below Tri/Tri-D")
+          + f" {'Tri':>6s} {'Tri-D':>6s}  below Tri/Tri-D  enc Tri/Tri-D  unexpl-D")
     logs = {(n, peer): [] for n in names for peer in ("Tri", "Tri-D")}
+    same = {n: [] for n in names}  # rows where Triangle -D meets the guarantees: n <= Tri-D?
     for name, d in _straight_inputs().items():
         prcc = _ours_prcc(d)
         tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
@@ -124,16 +156,24 @@ def bench_counts(repeat):
             r = triangle.triangulate(tin, f"pq{q:.4f}")
             rd = triangle.triangulate(tin, f"pDq{q:.4f}")
             nt, nd = len(r["vertices"]), len(rd["vertices"])
+            bd = _below(rd["vertices"], rd["triangles"], q)
+            ed = _encroached(rd)
+            ud = _unexplained(rd, prcc, q)
+            if ud == 0 and ed == 0:  # Triangle -D's mesh has the guarantees ours has
+                for n in names:
+                    same[n].append(counts[n] <= nd)
             for n in names:
                 logs[(n, "Tri")].append(math.log(counts[n] / nt))
                 logs[(n, "Tri-D")].append(math.log(counts[n] / nd))
             print(f"{name:26s} {q:5.1f} " + " ".join(f"{counts[n]:7d}" for n in names)
-                  + f" {nt:6d} {nd:6d}  {_below(r['vertices'], r['triangles'], q):5d}/"
-                  f"{_below(rd['vertices'], rd['triangles'], q):d}")
+                  + f" {nt:6d} {nd:6d}  {_below(r['vertices'], r['triangles'], q):9d}/"
+                  f"{bd:<5d}{_encroached(r):7d}/{ed:<5d}{ud:8d}")
     print("geometric means of the ratios:")
     for n in names:
         print(f"  {n:8s} /Triangle {math.exp(np.mean(logs[(n, 'Tri')])):.3f}   "
-              f"/Triangle -D {math.exp(np.mean(logs[(n, 'Tri-D')])):.3f}   {COUNT_CONFIGS[n] or 'Algorithm 1'}")
+              f"/Triangle -D {math.exp(np.mean(logs[(n, 'Tri-D')])):.3f}   "
+              f"<= Triangle -D on {sum(same[n])} of the {len(same[n])} rows where its mesh has "
+              f"our guarantees   {COUNT_CONFIGS[n] or 'Algorithm 1'}")
 
 
 def bench_arcs(repeat):
