@@ -130,13 +130,15 @@ def _unexplained(r, prcc, kappa):
 
 def bench_counts(repeat):
     """Points at the same minimum angle: ours (Algorithm 1; with coarsening; lop_angle=60;
-    optimal points; all three: "lean") against Triangle (-q: constrained, no guarantee next to
-    small input angles) and Triangle -D (conforming Delaunay, diametral circles: the same output
-    contract as ours). ``below``: triangles under the angle in Triangle's meshes (ours: only
-    within 2 d(p) of a lopped corner, Lemma 6(2)); ``enc``: Triangle's subsegments with a vertex
-    in their closed diametral disk (ours: none, Lemma 6(1)). Triangle computes encroachment on
-    the domain's side only, so -D leaves segments next to holes encroached from inside the hole.
-    A row where both are 0 for Triangle -D is one where its output has our guarantees."""
+    optimal points; all three: "lean") against Triangle (-q: constrained, not conforming) and
+    Triangle -D (conforming Delaunay, diametral circles). ``below``: triangles under the angle in
+    Triangle's meshes (ours: only within 2 d(p) of a lopped corner, Lemma 6(2)); ``enc``:
+    Triangle's subsegments with a vertex in their closed diametral disk (ours: none, Lemma
+    6(1)); ``unexpl-D``: Triangle -D's triangles below the angle outside 2 d_0(p) of every acute
+    corner. Triangle tests encroachment on the domain's side only, so -D leaves segments next to
+    holes encroached from inside the hole. A row where enc and unexpl-D are 0 for Triangle -D is
+    one where its mesh has our guarantees; the summary counts on how many of those we have no
+    more points."""
     import triangle
 
     from ..options import Options
