@@ -133,6 +133,54 @@ def test_size_function_bound_at_every_centroid():
     assert (_areas(fewer) <= math.sqrt(3) / 4 * h * h * (1 + 1e-9)).all()
 
 
+#: A random polygon with small corners and a steep cone-shaped size function (found by a
+#: stress test): coarsening left triangles below kappa with their circumcentre in a ball, as
+#: step 13 allows, but rule 13 then inserted their off-centres, which lay outside the balls;
+#: the repair shrank a ball and the mesh ended with more points than without coarsening.
+_STEEP = shapely.from_wkt(
+    "POLYGON ((0.321774727398062 0.1112955377657971, 0.2075039081141891 0.7562450903634519, "
+    "-0.4768899788594276 0.5931121711336662, -0.257377791179094 0.3194482954467448, "
+    "-0.3999594038380417 0.4181192238288546, 0.1675644986055594 -0.433805878691468, "
+    "0.215373054138905 -0.4920124974615018, 0.4698388237830959 -0.643569874915445, "
+    "0.4885413235608363 -0.0594955641262912, 0.321774727398062 0.1112955377657971))")
+
+
+def _steep_size(x, y):
+    return 0.0423 + 0.4815 * np.hypot(np.asarray(x) - 0.2552, np.asarray(y) + 0.2595)
+
+
+@pytest.mark.parametrize("kw", [{}, dict(lop_angle=60.0, steiner="optimal")])
+def test_size_function_with_balls_never_adds_points(kw):
+    plain, fewer = _pair(_STEEP, min_angle=30.0, size=_steep_size, **kw)
+    assert fewer.n_points < plain.n_points
+    assert np.array_equal(fewer.ball_radius, plain.ball_radius)  # no ball shrank in a repair
+    for m in (plain, fewer):
+        _circumcentres_of_bad_triangles_in_balls(m)
+
+
+def _circumcentres_of_bad_triangles_in_balls(m):
+    """Step 13's fixed point, stronger than Lemma 6(2): every triangle below kappa has its
+    circumcentre inside a ball B(p) (open disk of radius d(p))."""
+    from cad_cornerlop.verify import _circumcircles, _smallest_angle_below
+
+    p = m.points[m.triangles]
+    bad = np.flatnonzero(_smallest_angle_below(p, m.min_angle))
+    cen, _ = _circumcircles(p[bad])
+    inside = np.zeros(len(bad), bool)
+    for q, r in zip(m.lopped, m.ball_radius):
+        inside |= ((cen - m.points[q]) ** 2).sum(1) < r * r
+    assert inside.all(), f"{int((~inside).sum())} of {len(bad)} triangles below kappa"
+
+
+@pytest.mark.parametrize("name", ["A", "face", "la"])
+@pytest.mark.parametrize("kw", [{}, dict(steiner="optimal"), dict(offcenters=False),
+                                dict(lop_angle=60.0, steiner="optimal", coarsen=True)])
+def test_bad_triangles_are_the_ones_step_13_leaves(name, kw):
+    for kappa in (cl.PROVEN_MIN_ANGLE, 33.0):
+        _circumcentres_of_bad_triangles_in_balls(
+            refine(_ours_prcc(triangle.get_data(name)), Options(min_angle=kappa, **kw)))
+
+
 @pytest.mark.parametrize("deg", [2.0, 10.0])
 def test_next_to_lopped_wedges(deg):
     """Points near a lopped corner may go; whatever is below kappa is still within 2 d(p)."""

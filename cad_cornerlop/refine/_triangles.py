@@ -142,9 +142,9 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         if optimal and _skinny(ax, ay, bx, by, cx, cy, sin2):
             x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2,
                                         cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2)
-            off = False
         if not found:
-            x, y, off = steiner_point(ax, ay, bx, by, cx, cy, offc)
+            x, y, _ = steiner_point(ax, ay, bx, by, cx, cy, offc)
+        ccx, ccy, _ = steiner_point(ax, ay, bx, by, cx, cy, 0.0)  # the circumcentre
         res = -1  # 0 inserted, 1 in a ball, 3 no floating-point room, 10 + s encroaches s
         while res == -1:
             if not (math.isfinite(x) and math.isfinite(y)):
@@ -165,23 +165,26 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
             if k <= 0:
                 res = 3
                 break
-            # rule 13: not inserted inside a ball B(q); q would be a Delaunay neighbour
+            # rule 13: a triangle whose circumcentre lies in a ball B(q) is left alone (Lemma
+            # 6(2) explains it), and no point goes inside a ball. The balls tested are those
+            # of the cavity's vertices (q would be a Delaunay neighbour of the point).
             inball = False
+            cin = False
             for q in range(k):
                 u = cav[q]
                 for j in range(3):
                     p = tri[u, j]
                     if 0 <= p < n_in and bd2[p] > 0.0:
-                        dx = xy[p, 0] - x
-                        dy = xy[p, 1] - y
-                        if dx * dx + dy * dy < bd2[p]:
+                        if (xy[p, 0] - x) ** 2 + (xy[p, 1] - y) ** 2 < bd2[p]:
                             inball = True
-            if inball:
-                if off:  # the off-centre was in a ball: the circumcentre decides (Lemma 6(2))
-                    x, y, off = steiner_point(ax, ay, bx, by, cx, cy, 0.0)
-                    continue
+                        if (xy[p, 0] - ccx) ** 2 + (xy[p, 1] - ccy) ** 2 < bd2[p]:
+                            cin = True
+            if cin:
                 res = 1
                 break
+            if inball:  # the off-centre or optimal point is in a ball, the circumcentre not
+                x, y = ccx, ccy
+                continue
             # step 25: a subcurve on the cavity whose closed diametral disk holds the point
             enc = cavity_encroaches(xy, tri, nbr, vinc, inext, sa, sb, mark, stamp, cav, k, x, y)
             if enc >= 0:
