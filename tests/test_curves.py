@@ -384,6 +384,26 @@ def test_c0_knot_corner_counts_and_is_a_cut():
     assert c.presplit(1.0).tolist() == [0.5]
 
 
+@pytest.mark.parametrize("code,n", [("0012", 40), ("0209", 28), ("0118", 39)])
+def test_cut_an_ulp_from_a_knot(code, n):
+    """The airfoil spline's leading-edge knot lands an ulp off the cut at 0.5; the sliver
+    between them must not count pi per hodograph vector (it made naca4("0012")
+    unmeshable: no presplit could bring a piece starting at 0.5 under tau)."""
+    from cad_cornerlop import demo, mesh
+
+    c = demo.naca4_curve(code, n, cuts=())[0]
+    assert np.abs(c.knots - 0.5).min() <= 4e-16 and 0.5 not in c.knots
+    tv = c.total_variation(0.5, 0.501)
+    assert tv <= c.total_variation(0.499, 0.501) and tv < 0.5
+    # dense sampling of the tangent angle from the right of the knot: the bound covers it
+    t = np.linspace(0.5, 0.501, 2001)
+    d = c.tangent(t)
+    ang = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    assert tv >= np.abs(np.diff(ang)).sum() * (1 - 1e-9)
+    m = mesh(demo.naca4(code, n=n))
+    assert m.completed and len(m.quality().unexplained) == 0
+
+
 # --------------------------------------------------------------------------- presplit
 @pytest.mark.parametrize("tau", [math.pi / 3, 0.25])
 def test_presplit_pieces_within_tau(tau):

@@ -17,7 +17,9 @@ A cusp (H = 0) counts as pi, as it should.
 Rounding: poles are taken relative to the span's first pole (translation does not change
 tangent directions), and a control vector of H below the rounding level of its span
 (``_NOISE`` ulps of |A| |W|) has no reliable direction; each such vector adds pi, so a
-piece too short to resolve in floating point (or a cusp) is never reported as straight.
+piece too short to resolve in floating point (or a cusp) is never reported as straight. A
+sliver of a knot span (a cut an ulp from a knot) is measured over a wider piece of the same
+span that contains it (``_SLIVER``): a superset, so still an upper bound.
 Every other vector adds its own angle uncertainty, 2 noise / |H_i|, to the bound.
 """
 
@@ -27,6 +29,10 @@ import numpy as np
 from numba import njit
 
 _NOISE = 64 * 2.220446049250313e-16
+
+#: A piece of a knot span narrower than this fraction of the span is measured over this much
+#: of the span instead (a superset: still an upper bound).
+_SLIVER = 1e-6
 
 
 @njit(cache=True)
@@ -90,6 +96,14 @@ def nurbs_tv_bound(data, o, ta, tb):
         b = min(tb, u1)
         if not (u1 > u0 and b > a):
             continue
+        if b - a < _SLIVER * (u1 - u0):
+            # a sliver of the span (a cut a few ulps from a knot): its hodograph is all
+            # rounding and would count pi per vector. The variation over a wider piece of the
+            # same span, which contains it, is a bound as good and can be measured.
+            if a > u0:
+                a = max(u0, b - _SLIVER * (u1 - u0))
+            else:
+                b = min(u1, a + _SLIVER * (u1 - u0))
         for m in range(p + 1):
             x, y, w = _blossom(data, o, k, a, b, m, work)
             q[m, 0] = x
