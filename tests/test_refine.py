@@ -489,6 +489,32 @@ def test_optimal_steiner_points_keep_kappa_and_use_no_more_points():
         assert m.verify().ok
 
 
+#: A random polygon (found by a stress test) whose 100 deg corner at (0.692, 0.600) made the
+#: optimal points diverge at 33 deg: each candidate could sit nearer the shortest edge than that
+#: edge is long (B = 1 / (2 sin kappa) < 1), the corner's subcurves shrank geometrically and
+#: the refinement stopped, stuck, at 2e-16.
+_CORNER_100 = [(0.3752, 0.0776), (0.6803, 0.4755), (0.6921, 0.5997), (0.3407, 0.6967),
+               (-0.4135, 0.9011), (-0.2735, 0.3293), (-0.3610, 0.1859), (-0.6528, -0.1137),
+               (-0.4827, -0.4856), (-0.2324, -0.3273), (-0.2767, -0.7409), (0.4123, -0.6700),
+               (0.5042, -0.3988)]
+_CORNER_100_HOLES = [[(0.1607, 0.1149), (0.2304, 0.2465), (0.1152, 0.3153), (0.0674, 0.2842),
+                      (0.0222, -0.0807), (0.1382, 0.0463)],
+                     [(-0.1578, -0.2597), (-0.0522, -0.3252), (0.1695, -0.2698)]]
+
+
+@pytest.mark.parametrize("offcenters", [True, False])
+def test_optimal_points_above_30_degrees_finish_at_a_100_degree_corner(offcenters):
+    poly = shapely.Polygon(_CORNER_100, _CORNER_100_HOLES)
+
+    def size(x, y):
+        return 0.0254 + 0.3762 * np.hypot(np.asarray(x) - 0.8485, np.asarray(y) - 0.5402)
+
+    for kw in (dict(size=size), dict()):
+        m = cl.mesh(poly, min_angle=33.0, steiner="optimal", offcenters=offcenters, **kw)
+        q = m.quality()  # below 33 deg only inside twice a ball (the polygon has acute corners)
+        assert m.completed and len(q.unexplained) == 0 and len(q.below) < 0.02 * len(m.triangles)
+
+
 def test_bad_steiner_options_are_refused():
     for kw in (dict(offcenter_angle=0.0), dict(offcenter_angle=60.0), dict(offcenter_angle=-5),
                dict(steiner="circumcentre")):

@@ -6,7 +6,9 @@ analysis uses (Lemma 5's case 2: |x - z| = 2 R sin(theta) <= 2 R sin(kappa), and
 sqrt 2 argument when it is rejected for encroaching a subcurve). Any point x inside the bad
 triangle's circumcircle whose nearest vertex is at least B l away serves the proof as well;
 Ungor's off-centre is one. Among such points on the perpendicular bisector of the shortest
-edge, from the nearest admissible one (|x - p| = B l) to the circumcentre, this picks the one
+edge, from the nearest admissible one (|x - p| = B l; above kappa = 30 degrees, where B < 1,
+no nearer than the off-centre: at 33 degrees a corner's edges otherwise shrank geometrically
+until no point could be placed) to the circumcentre, this picks the one
 whose new triangles (x joined to the boundary of its Bowyer-Watson cavity) all meet kappa,
 the farthest from the edge first (the largest triangles). Candidates that would leave the
 triangle's region, lie in a ball B(q) or encroach a subcurve on their cavity are not taken; if
@@ -55,12 +57,13 @@ def cavity_encroaches(xy, tri, nbr, vinc, inext, sa, sb, mark, stamp, cav, k, x,
 
 @njit(cache=True)
 def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, stamp_slot,
-                  n_in, t, ax, ay, bx, by, cx, cy, b2, sin2):
+                  n_in, t, ax, ay, bx, by, cx, cy, b2, sin2, hfloor):
     """The chosen point for bad triangle t = abc, as (x, y, found); found is False when no
     candidate qualifies.
 
     ``b2`` is B^2 (the admissible squared distance per squared shortest edge), ``sin2`` is
-    sin^2(kappa). Uses and advances ``cnt[stamp_slot]`` for the cavity marks.
+    sin^2(kappa); no candidate is nearer the shortest edge's midpoint than ``hfloor`` times its
+    length (the caller's off-centre distance above 30 degrees, else 0). Uses and advances ``cnt[stamp_slot]`` for the cavity marks.
     """
     px, py, qx, qy, l2 = shortest_edge(ax, ay, bx, by, cx, cy)
     if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0.0:
@@ -77,6 +80,7 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
     dy /= hc
     lo2 = b2 * l2 - 0.25 * l2
     hlo = math.sqrt(lo2) * (1.0 + 1e-9) if lo2 > 0.0 else 0.0
+    hlo = max(hlo, hfloor * math.sqrt(l2))
     if hlo >= hc:
         return 0.0, 0.0, False  # only the circumcentre is admissible: the caller's default
     need2 = b2 * l2 * (1.0 - 1e-12)

@@ -119,6 +119,11 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
     offc = par[S.OFFCENTER]
     optimal = par[S.STEINER] == 1.0
     b2 = 0.25 / sin2 if sin2 > 0.0 else 0.0
+    # optimal points above 30 deg: not nearer the shortest edge than the off-centre (B < 1
+    # there, and at 33 deg a corner's edges shrank geometrically until no point could be placed)
+    ofloor = 0.0
+    if sin2 > 0.25:
+        ofloor = offc if offc > 0.0 else 0.475 / math.tan(0.5 * math.asin(math.sqrt(sin2)))
     exp0 = int(par[S.EXP0])
     n_in = cnt[S.N_IN]
     while cnt[S.QT_LEN] > 0:
@@ -141,7 +146,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         found = False
         if optimal and _skinny(ax, ay, bx, by, cx, cy, sin2):
             x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2,
-                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2)
+                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2, ofloor)
         if not found:
             x, y, _ = steiner_point(ax, ay, bx, by, cx, cy, offc)
         ccx, ccy, _ = steiner_point(ax, ay, bx, by, cx, cy, 0.0)  # the circumcentre
