@@ -306,15 +306,49 @@ def test_small_point_cap_with_many_lopped_corners(cap):
 def test_max_edge_caps_the_ball_at_a_lopped_corner():
     # Regression (review): with max_edge below d(p) the subcurve p-x was split inside B(p)
     # (against Lemma 3), the ball shrank in steps and left points clustered at its rings.
+    # A max_area whose own cap is looser used to replace the max_edge cap instead of adding to it.
     prcc = shapes.wedge(8.0)
-    m = refine(prcc, Options(max_edge={0: 0.05, 2: 0.05}))
-    apex = list(m.lopped).index(0)
-    assert m.ball_radius[apex] <= 0.025 * (1 + 1e-12)
-    assert m.stats["ball_splits"] == 2 * len(m.lopped)  # lopping only, no shrinking
-    for c in (0, 2):
-        e = m.edges[m.edge_curve == c]
-        lengths = np.hypot(*(m.points[e[:, 1]] - m.points[e[:, 0]]).T)
-        assert lengths.max() <= 0.05 * (1 + 1e-12)
+    for extra in (dict(), dict(max_area=0.01)):
+        m = refine(prcc, Options(max_edge={0: 0.05, 2: 0.05}, **extra))
+        apex = list(m.lopped).index(0)
+        assert m.ball_radius[apex] <= 0.025 * (1 + 1e-12)
+        assert m.stats["ball_splits"] == 2 * len(m.lopped)  # lopping only, no shrinking
+        for c in (0, 2):
+            e = m.edges[m.edge_curve == c]
+            lengths = np.hypot(*(m.points[e[:, 1]] - m.points[e[:, 0]]).T)
+            assert lengths.max() <= 0.05 * (1 + 1e-12)
+
+
+#: Random polygons with steep cone-shaped size functions (found by a stress test): a triangle
+#: left alone because its circumcentre was in a ball broke the size bound at its centroid by
+#: 3.1% (20.7 deg) and 0.9% (30 deg): the ball was capped by the size at the corner only.
+_SIZE_NEAR_BALLS = [
+    ([(0.44125, 0.46166), (-0.19905, 0.37662), (-0.39753, 0.26307), (-0.96513, 0.15139),
+      (0.50699, -0.76279)],
+     [[(-0.14708, 0.18987), (-0.11451, 0.07244), (-0.16707, -0.00167), (-0.11850, 0.00989),
+       (-0.25430, -0.11025), (0.06654, 0.03276)],
+      [(-0.47486, -0.11463), (-0.41352, -0.01300), (-0.23119, -0.06126)]],
+     cl.PROVEN_MIN_ANGLE, (0.029524, 0.385623, 0.279927, -0.141455)),
+    ([(0.48803, 0.47703), (0.35587, 0.45778), (0.47277, 0.66532), (0.27035, 0.80556),
+      (0.28821, 0.94238), (-0.40664, 0.75834), (-0.21602, 0.24820), (-0.23230, 0.24776),
+      (-0.48798, 0.27655), (-0.96849, -0.11816), (-0.57000, -0.11460), (0.13036, -0.59807),
+      (0.19143, -0.45709), (0.89692, -0.43790)], [], 30.0, (0.036426, 0.552892, 0.327552, 0.584684)),
+]
+
+
+@pytest.mark.parametrize("case", range(len(_SIZE_NEAR_BALLS)))
+@pytest.mark.parametrize("kw", [{}, dict(steiner="optimal"), dict(steiner="optimal", coarsen=True)])
+def test_size_bound_holds_next_to_lopped_corners(case, kw):
+    shell, holes, kappa, (h0, g, cx, cy) = _SIZE_NEAR_BALLS[case]
+
+    def size(x, y):
+        return h0 + g * np.hypot(np.asarray(x) - cx, np.asarray(y) - cy)
+
+    m = cl.mesh(shapely.Polygon(shell, holes), min_angle=kappa, size=size, **kw)
+    cen = m.points[m.triangles].mean(1)
+    h = size(cen[:, 0], cen[:, 1])
+    assert (_areas(m) <= math.sqrt(3) / 4 * h * h * (1 + 1e-9)).all()
+    assert len(m.lopped) > 0 and len(m.quality().unexplained) == 0
 
 
 @pytest.mark.parametrize("theta", [0.013, 0.313])

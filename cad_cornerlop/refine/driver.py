@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..engine.delaunay import build
 from ..errors import RefinementError
@@ -148,22 +149,42 @@ def _with_arc_records(curves, acute, deg):
     return (kind, off, data, left, right, maxlen2), (arc0, arcn, n_real)
 
 
-def _ball_caps(pts, regmax, opts, ends, maxlen2) -> np.ndarray:
-    """Cap on d(p)^2 at each input point: (h / 2)^2 for the target edge length h there (from the
-    smallest area bound, and the size function at p), and half the max edge length of the curves
-    at p, squared (else the subcurve p-x would be split inside B(p), against Lemma 3); inf
-    without size control."""
+def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
+    """Cap on d(p)^2 at each input point: (h / 2)^2 for the target edge length h (from the
+    smallest area bound, and the least of the size function over B(p, 2 d(p))), and half the
+    max edge length of the curves at p, squared (else the subcurve p-x would be split inside
+    B(p), against Lemma 3); inf without size control.
+
+    Why 2 d(p): rule 13 leaves a triangle alone, too big or not, when its circumcentre c is in
+    B(p). Its circumcircle is empty of p, so its radius is below |c - p| < d(p): the triangle
+    lies within 2 d(p) of p and its area is below (3 sqrt 3 / 4) d^2 <= (3 sqrt 3 / 16) h^2, under
+    the bound sqrt(3) / 4 h^2, if h is the least size anywhere there (its centroid included).
+    The least is taken over rings of samples (the corners' lfs_0 d(p) is used when smaller)."""
     cap = np.full(len(pts), np.inf)
     ends = np.asarray(ends, np.int64)
     for e in (0, 1):  # half the max edge: the subcurve p-x then stays clear of the length test
         np.minimum.at(cap, ends[:, e], 0.25 * maxlen2)
     amin = float(np.min(regmax)) if len(regmax) else np.inf
     if np.isfinite(amin):
-        cap[:] = amin / math.sqrt(3.0)  # (h / 2)^2 with sqrt(3) / 4 h^2 = amin
+        cap = np.minimum(cap, amin / math.sqrt(3.0))  # (h / 2)^2 with sqrt(3) / 4 h^2 = amin
     if opts.size is not None:
         h = np.broadcast_to(np.asarray(opts.size(pts[:, 0], pts[:, 1]), float), (len(pts),))
         _check_size_values(h, pts)
         cap = np.minimum(cap, 0.25 * h * h)
+        corners = np.flatnonzero(acute)
+        if len(corners):
+            lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1] if len(pts) > 1 else np.full(1, np.inf)
+            ang = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
+            ring = np.stack([np.cos(ang), np.sin(ang)], 1)
+            frac = np.array([0.25, 0.5, 0.75, 1.0])
+            for _ in range(3):  # d shrinks with the cap, and so does the disk it covers
+                d = np.minimum(np.sqrt(cap[corners]), (math.sqrt(2.0) - 1.0) * lfs0)
+                xy = (pts[corners, None, None, :] + (2.0 * d)[:, None, None, None]
+                      * frac[None, :, None, None] * ring[None, None, :, :]).reshape(-1, 2)
+                hs = np.broadcast_to(np.asarray(opts.size(xy[:, 0], xy[:, 1]), float), (len(xy),))
+                _check_size_values(hs, xy)
+                hmin = hs.reshape(len(corners), -1).min(1)
+                cap[corners] = np.minimum(cap[corners], 0.25 * hmin * hmin)
     return cap
 
 
@@ -287,7 +308,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         work = np.empty(int(deg.max(initial=0)) + 8, np.int64)
         st.cnt[S.BUDGET] = np.iinfo(np.int64).max
         if not K.setup(st, np.ascontiguousarray(pk.ends, np.int64), np.asarray(pk.t0, float),
-                       np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc]),
+                       np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc], acute),
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
         drops = int(st.cnt[S.QT_DROP])
