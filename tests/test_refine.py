@@ -419,6 +419,25 @@ def test_ball_arcs_cut_the_large_angles_at_a_zero_angle_tangency():
     assert set(np.unique(arcs.edge_curve)) <= set(range(len(prcc.curves)))
 
 
+@pytest.mark.parametrize("kappa", [cl.PROVEN_MIN_ANGLE, 30.0])
+def test_ball_arcs_do_not_halve_a_ball_into_a_horn(kappa):
+    """Two circles internally tangent at the origin inside a box (found by a stress test): the
+    arcs could not be made, the ball was halved eight times to 1/256 of its radius, and the
+    circles leaving it had to be split down to the horn's width there: max_points (60,000)
+    within a second. A ball with a horn is no longer halved for its arcs."""
+    R, r, w = 0.6874, 0.6187, 4.0
+    c = [(-w, -w), (w, -w), (w, w), (-w, w)]
+    prcc = PRCC.from_curves([Line(c[i], c[(i + 1) % 4]) for i in range(4)]
+                            + [CircleArc((0.0, R), R, -math.pi / 2, 3 * math.pi / 2),
+                               CircleArc((0.0, r), r, -math.pi / 2, 3 * math.pi / 2)])
+    opts = dict(min_angle=kappa, max_area=0.0149, max_points=20_000)
+    plain = refine(prcc, Options(**opts))
+    arcs = refine(prcc, Options(ball_arcs=True, **opts))
+    assert arcs.n_points <= 1.1 * plain.n_points
+    assert np.array_equal(arcs.ball_radius, plain.ball_radius)
+    assert len(arcs.quality().unexplained) == 0
+
+
 @pytest.mark.parametrize("gap", [0.05, 0.01])
 def test_ball_arcs_are_retired_and_remade_when_a_ball_shrinks(gap):
     """A 10-degree wedge over a plate whose corner (1, -gap) sits under the wedge's corner

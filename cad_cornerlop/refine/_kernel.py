@@ -560,10 +560,34 @@ def protect_ball(st, p, sbuf, work):
     for _ in range(8):
         if make_arcs(st, p, sbuf) == ARC_OK:
             return True
+        if _narrowest_sector(st, p) < _HORN:
+            break  # a horn (curves tangent at p): a smaller ball only narrows it, see _HORN
         if not split_ball(st, p, 0.5, np.inf, sbuf, work):
             return False
     st.arcg[p] = S.N_ARC_GEN
     return True
+
+
+#: protect_ball does not halve a ball whose narrowest sector is below this (radians): where two
+#: curves are tangent at p the gap between their ball points is proportional to d(p), and the
+#: subcurves leaving a ball r times smaller must be split down to a gap r^2 times smaller (two
+#: circles tangent inside a box: 60,000 points and counting after eight halvings).
+_HORN = math.radians(2.0)
+
+
+@njit(cache=True)
+def _narrowest_sector(st, p):
+    """Smallest angle between consecutive curves' ball points around p (2 pi if unknown)."""
+    k = st.arcn[p]
+    ang = np.empty(k)
+    far = np.empty(k, np.int64)
+    reg = np.empty(k, np.int64)
+    if _ball_sectors(st, p, ang, far, reg) < 0:
+        return 2.0 * math.pi
+    best = 2.0 * math.pi
+    for j in range(k):
+        best = min(best, _sector(ang, j, k)[1])
+    return best
 
 
 # ---------------------------------------------------------------------------------------
