@@ -63,7 +63,8 @@ def optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2, cnt, 
 
     ``b2`` is B^2 (the admissible squared distance per squared shortest edge), ``sin2`` is
     sin^2(kappa); no candidate is nearer the shortest edge's midpoint than ``hfloor`` times its
-    length (the caller's off-centre distance above 30 degrees, else 0). Uses and advances ``cnt[stamp_slot]`` for the cavity marks.
+    length (the caller's off-centre distance above 30 degrees, else 0). Uses and advances
+    ``cnt[stamp_slot]`` for the cavity marks.
     """
     px, py, qx, qy, l2 = shortest_edge(ax, ay, bx, by, cx, cy)
     if (bx - ax) * (cy - ay) - (by - ay) * (cx - ax) == 0.0:

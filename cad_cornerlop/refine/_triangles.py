@@ -146,7 +146,8 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         found = False
         if optimal and _skinny(ax, ay, bx, by, cx, cy, sin2):
             x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2,
-                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2, ofloor)
+                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2,
+                                        ofloor)
         if not found:
             x, y, _ = steiner_point(ax, ay, bx, by, cx, cy, offc)
         ccx, ccy, _ = steiner_point(ax, ay, bx, by, cx, cy, 0.0)  # the circumcentre

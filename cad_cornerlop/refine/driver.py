@@ -173,7 +173,7 @@ def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
         cap = np.minimum(cap, 0.25 * h * h)
         corners = np.flatnonzero(acute)
         if len(corners):
-            lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1] if len(pts) > 1 else np.full(1, np.inf)
+            lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1]  # the kernel's lfs_0 at p
             ang = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
             ring = np.stack([np.cos(ang), np.sin(ang)], 1)
             frac = np.array([0.25, 0.5, 0.75, 1.0])
@@ -308,7 +308,8 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         work = np.empty(int(deg.max(initial=0)) + 8, np.int64)
         st.cnt[S.BUDGET] = np.iinfo(np.int64).max
         if not K.setup(st, np.ascontiguousarray(pk.ends, np.int64), np.asarray(pk.t0, float),
-                       np.asarray(pk.t1, float), acute, _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc], acute),
+                       np.asarray(pk.t1, float), acute,
+                       _ball_caps(pts, regmax, opts, pk.ends, st.cmaxlen2[:nc], acute),
                        np.empty(cap_s, np.int64), work):
             raise RefinementError(_message(st, K.STUCK))
         drops = int(st.cnt[S.QT_DROP])
