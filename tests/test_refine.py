@@ -542,10 +542,10 @@ def test_optimal_steiner_points_keep_kappa_and_use_no_more_points():
         assert m.verify().ok
 
 
-#: A random polygon (found by a stress test) whose 100 deg corner at (0.692, 0.600) made the
-#: optimal points diverge at 33 deg: each candidate could sit nearer the shortest edge than that
-#: edge is long (B = 1 / (2 sin kappa) < 1), the corner's subcurves shrank geometrically and
-#: the refinement stopped, stuck, at 2e-16.
+#: A random polygon (found by a stress test) with a 100 deg corner at (0.692, 0.600). At 33 deg
+#: optimal points first diverged there (B = 1 / (2 sin kappa) < 1 let candidates sit nearer
+#: than the shortest edge); with the off-centres, the edges at the corner were halved in turn
+#: down to 1e-16 (a second stress test), which the run reported as finished.
 _CORNER_100 = [(0.3752, 0.0776), (0.6803, 0.4755), (0.6921, 0.5997), (0.3407, 0.6967),
                (-0.4135, 0.9011), (-0.2735, 0.3293), (-0.3610, 0.1859), (-0.6528, -0.1137),
                (-0.4827, -0.4856), (-0.2324, -0.3273), (-0.2767, -0.7409), (0.4123, -0.6700),
@@ -555,17 +555,41 @@ _CORNER_100_HOLES = [[(0.1607, 0.1149), (0.2304, 0.2465), (0.1152, 0.3153), (0.0
                      [(-0.1578, -0.2597), (-0.0522, -0.3252), (0.1695, -0.2698)]]
 
 
-@pytest.mark.parametrize("offcenters", [True, False])
-def test_optimal_points_above_30_degrees_finish_at_a_100_degree_corner(offcenters):
+@pytest.mark.parametrize("steiner", ["optimal", "offcenter"])
+def test_a_100_degree_corner_above_30_degrees(steiner):
+    """Finished meshes have no edge cascade at the corner (32 deg, and 33 deg with
+    circumcentres); 33 deg with off-centres stops with the cascade's own error."""
     poly = shapely.Polygon(_CORNER_100, _CORNER_100_HOLES)
 
     def size(x, y):
         return 0.0254 + 0.3762 * np.hypot(np.asarray(x) - 0.8485, np.asarray(y) - 0.5402)
 
     for kw in (dict(size=size), dict()):
-        m = cl.mesh(poly, min_angle=33.0, steiner="optimal", offcenters=offcenters, **kw)
-        q = m.quality()  # below 33 deg only inside twice a ball (the polygon has acute corners)
-        assert m.completed and len(q.unexplained) == 0 and len(q.below) < 0.02 * len(m.triangles)
+        for m in (cl.mesh(poly, min_angle=32.0, steiner=steiner, **kw),
+                  cl.mesh(poly, min_angle=33.0, steiner=steiner, offcenters=False, **kw)):
+            q = m.quality()  # below kappa only inside twice a ball (the polygon has acute corners)
+            assert m.completed and len(q.unexplained) == 0
+            e = m.edges
+            assert np.hypot(*(m.points[e[:, 0]] - m.points[e[:, 1]]).T).min() > 1e-3
+        with pytest.raises(cl.RefinementError, match="were split down to"):
+            cl.mesh(poly, min_angle=33.0, steiner=steiner, **kw)
+
+
+@pytest.mark.parametrize("kw", [{}, dict(steiner="optimal")])
+def test_a_corner_that_cannot_meet_kappa_stops_with_a_clear_error(kw):
+    """A 100 deg corner above ~32 deg (found by a stress test): the corner triangle cannot meet
+    kappa at the ratio its two edges settle at, each new point is rejected for encroaching one
+    of them, and the two are halved in turn. The refinement used to run down to 1e-16 and
+    either stop as "stuck in floating point" or, on the triangle, finish with 150 points within
+    1e-12 of the corner. It now stops once an edge is 2^-40 of the model, and says where."""
+    pent = shapely.Polygon([(0, 0), (-0.12155, 0.68937), (0.37845, 1.0), (1.3, 0.6), (1.0, 0.0)])
+    tri = shapely.Polygon([(0.68031, 0.47548), (0.69209, 0.59970), (0.34066, 0.69667)])
+    for g, corner in ((pent, "(0, 0)"), (tri, "(0.69209, 0.5997)")):
+        with pytest.raises(cl.RefinementError, match=r"edges at \(.*\) were split down to") as e:
+            cl.mesh(g, min_angle=33.0, **kw)
+        assert corner in str(e.value) and "lower min_angle" in str(e.value)
+        m = cl.mesh(g, min_angle=32.0, **kw)  # a little lower is fine (the triangle's 18 deg
+        assert m.completed and len(m.quality().unexplained) == 0  # corner is lopped)
 
 
 def test_bad_steiner_options_are_refused():

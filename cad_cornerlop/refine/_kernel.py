@@ -336,7 +336,17 @@ def split_ball(st, p, factor, near2, sbuf, work):
 
 @njit(cache=True)
 def split_curve(st, s, z, sbuf):
-    """SPLITCURVE(s, z): split at the perpendicular-bisector point (or the angle-bisector one)."""
+    """SPLITCURVE(s, z): split at the perpendicular-bisector point (or the angle-bisector one).
+
+    Refused (False, cnt[SHRUNK] = s) for a subcurve shorter than 2^-40 of the model's size: no
+    input feature asks for that, but a corner whose triangle cannot meet kappa whatever its
+    edges' ratio (a 100 deg corner above 32 deg) halves them in turn down to 1e-16."""
+    a = st.sa[s]
+    b = st.sb[s]
+    if _d2(st, a, st.xy[b, 0], st.xy[b, 1]) < st.par[S.TINY2]:
+        st.cnt[S.SHRUNK] = s
+        st.cnt[S.LAST_V] = a
+        return False
     mode = 0
     zx = 0.0
     zy = 0.0

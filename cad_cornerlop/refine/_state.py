@@ -43,6 +43,7 @@ N_SKIPPED = 27  # bad triangles left alone (in a ball, or no room in floating po
 #                 last re-queue: listed in State.skipped
 SKIP_LOST = 28  # 1 once State.skipped overflowed (the next round re-queues everything)
 N_COLLAPSE = 29  # edge collapses made by coarsening (each takes one point out)
+SHRUNK = 30  # the subcurve a split was refused for: shorter than sqrt(par[TINY2]) (-1 none)
 N_CNT = 32
 
 #: Generations of pseudo-input arcs per lopped ball (a ball that shrinks more often than this
@@ -60,6 +61,7 @@ OFFCENTER = 3  # the off-centre constant (0: circumcentres)
 EXP0 = 4  # binary exponent of (model size)^2 minus 120: bucket 0
 ARCS = 5  # 1: protect lopped balls with pseudo-input arcs (Section 6)
 STEINER = 6  # 0 off-centre / circumcentre, 1 locally optimal point on the bisector
+TINY2 = 7  # squared length below which a subcurve is not split: 2^-80 of the model's diagonal^2
 N_PAR = 8
 
 # -- region labels --------------------------------------------------------------------------
@@ -143,6 +145,7 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
     cnt[N_IN] = n_in
     cnt[MAX_POINTS] = max_points
     cnt[QT_FREE] = -1
+    cnt[SHRUNK] = -1
     cnt[NC_REAL] = len(ckind) if arcs is None else arcs[2]
     i8 = np.int64
     return State(

@@ -195,6 +195,17 @@ def _message(st, status) -> str:
              K.DOING_TRI: "splitting bad triangles (rule 13)"}.get(int(st.cnt[S.LAST_KIND]), "setting up")
     v = int(st.cnt[S.LAST_V])
     where = f" near ({st.xy[v, 0]:.6g}, {st.xy[v, 1]:.6g})" if 0 <= v < nv else ""
+    s = int(st.cnt[S.SHRUNK])
+    if status == K.STUCK and s >= 0:
+        a, b = int(st.sa[s]), int(st.sb[s])
+        n_in = int(st.cnt[S.N_IN])
+        at = next((p for p in (a, b) if p < n_in), a)
+        length = float(np.hypot(*(st.xy[a] - st.xy[b])))
+        return (f"refinement stopped while {doing}: the curve edges at "
+                f"({st.xy[at, 0]:.6g}, {st.xy[at, 1]:.6g}) were split down to {length:.3g} "
+                "(2^-40 of the model's size) and still had to be split; a corner whose "
+                "triangles cannot reach min_angle does this (e.g. a 100 deg corner above 32 "
+                "deg): lower min_angle, or check the input for a tiny feature there")
     if status == K.CAP:
         return (f"refinement hit max_points={int(st.cnt[S.MAX_POINTS])} while {doing}{where}; "
                 "raise max_points, relax min_angle / max_area, or check the input for tiny features")
@@ -285,6 +296,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.STEINER] = 1.0 if opts.steiner == "optimal" else 0.0
     diag2 = float(((pts.max(0) - pts.min(0)) ** 2).sum())
     par[S.EXP0] = math.frexp(diag2)[1] - 120
+    par[S.TINY2] = diag2 * 2.0 ** -80
 
     curves = (pk.kind, pk.off, pk.data, pk.left, pk.right, _curve_max_len2(pk, parent, opts))
     arcs = None
