@@ -555,41 +555,45 @@ _CORNER_100_HOLES = [[(0.1607, 0.1149), (0.2304, 0.2465), (0.1152, 0.3153), (0.0
                      [(-0.1578, -0.2597), (-0.0522, -0.3252), (0.1695, -0.2698)]]
 
 
+def _no_cascade(m, shortest):
+    q = m.quality()  # below kappa only inside twice a ball (the inputs have acute corners)
+    assert m.completed and len(q.unexplained) == 0
+    e = m.edges
+    assert np.hypot(*(m.points[e[:, 0]] - m.points[e[:, 1]]).T).min() > shortest
+
+
 @pytest.mark.parametrize("steiner", ["optimal", "offcenter"])
 def test_a_100_degree_corner_above_30_degrees(steiner):
-    """Finished meshes have no edge cascade at the corner (32 deg, and 33 deg with
-    circumcentres); 33 deg with off-centres stops with the cascade's own error."""
+    """With concentric shells above 30 deg the meshes at 32 and 33 deg, with off-centres or
+    circumcentres, with or without a size function, have no edge cascade at the corner."""
     poly = shapely.Polygon(_CORNER_100, _CORNER_100_HOLES)
 
     def size(x, y):
         return 0.0254 + 0.3762 * np.hypot(np.asarray(x) - 0.8485, np.asarray(y) - 0.5402)
 
     for kw in (dict(size=size), dict()):
-        for m in (cl.mesh(poly, min_angle=32.0, steiner=steiner, **kw),
-                  cl.mesh(poly, min_angle=33.0, steiner=steiner, offcenters=False, **kw)):
-            q = m.quality()  # below kappa only inside twice a ball (the polygon has acute corners)
-            assert m.completed and len(q.unexplained) == 0
-            e = m.edges
-            assert np.hypot(*(m.points[e[:, 0]] - m.points[e[:, 1]]).T).min() > 1e-3
-        with pytest.raises(cl.RefinementError, match="were split down to"):
-            cl.mesh(poly, min_angle=33.0, steiner=steiner, **kw)
+        for kappa in (32.0, 33.0, 34.0):
+            for off in (True, False):
+                _no_cascade(cl.mesh(poly, min_angle=kappa, steiner=steiner, offcenters=off,
+                                    **kw), 1e-3)
 
 
-@pytest.mark.parametrize("kw", [{}, dict(steiner="optimal")])
-def test_a_corner_that_cannot_meet_kappa_stops_with_a_clear_error(kw):
-    """A 100 deg corner above ~32 deg (found by a stress test): the corner triangle cannot meet
-    kappa at the ratio its two edges settle at, each new point is rejected for encroaching one
-    of them, and the two are halved in turn. The refinement used to run down to 1e-16 and
-    either stop as "stuck in floating point" or, on the triangle, finish with 150 points within
-    1e-12 of the corner. It now stops once an edge is 2^-40 of the model, and says where."""
+@pytest.mark.parametrize("kw", [{}, dict(steiner="optimal"), dict(offcenters=False)])
+def test_concentric_shells_at_a_100_degree_corner_above_32_degrees(kw):
+    """A 100 deg corner above ~32 deg (found by a stress test): with midpoint splits the corner
+    triangle cannot meet kappa at the ratio its two edges settle at (1 : 1.41), each new point
+    is rejected for encroaching one of them, and the two are halved in turn: the refinement
+    ran down to 1e-16 and stopped "stuck in floating point", or, on the triangle, finished with
+    150 points within 1e-12 of the corner. Above 30 deg a subcurve with one input end is now
+    split at a power-of-two distance from it (Triangle's concentric shells): the two edges at
+    the corner reach equal lengths and the corner triangle is good. Triangle itself: 6 points."""
     pent = shapely.Polygon([(0, 0), (-0.12155, 0.68937), (0.37845, 1.0), (1.3, 0.6), (1.0, 0.0)])
     tri = shapely.Polygon([(0.68031, 0.47548), (0.69209, 0.59970), (0.34066, 0.69667)])
-    for g, corner in ((pent, "(0, 0)"), (tri, "(0.69209, 0.5997)")):
-        with pytest.raises(cl.RefinementError, match=r"edges at \(.*\) were split down to") as e:
-            cl.mesh(g, min_angle=33.0, **kw)
-        assert corner in str(e.value) and "lower min_angle" in str(e.value)
-        m = cl.mesh(g, min_angle=32.0, **kw)  # a little lower is fine (the triangle's 18 deg
-        assert m.completed and len(m.quality().unexplained) == 0  # corner is lopped)
+    for g in (pent, tri):
+        for kappa in (32.8, 33.0, 34.0):
+            m = cl.mesh(g, min_angle=kappa, **kw)
+            _no_cascade(m, 1e-2)
+            assert m.n_points < 60
 
 
 def test_bad_steiner_options_are_refused():

@@ -353,7 +353,17 @@ def split_curve(st, s, z, sbuf):
     if st.par[S.SPLIT_MODE] == 1.0 and z >= 0:
         mode = 1
         zx, zy = st.xy[z, 0], st.xy[z, 1]
-    t = split_param(st.ckind, st.cdata, st.coff, st.sc[s], st.sta[s], st.stb[s], mode, zx, zy)
+    n_in = st.cnt[S.N_IN]
+    if mode == 0 and st.par[S.SIN_KAPPA] ** 2 > 0.25 and (a < n_in) != (b < n_in):
+        # above 30 deg, Triangle's concentric shells: a subcurve with one input end is split
+        # at a power-of-two distance from it, between a third and two thirds of its chord, so
+        # that the edges at a corner reach equal lengths (at a 100 deg corner above 32 deg the
+        # midpoints left them at 1 : 1.41, and the corner triangle bad, for ever)
+        dist = 2.0 ** math.floor(math.log2(2.0 * math.sqrt(_d2(st, a, st.xy[b, 0], st.xy[b, 1])) / 3.0))
+        t = distance_param(st.ckind, st.cdata, st.coff, st.sc[s], st.sta[s], st.stb[s], dist,
+                           a < n_in)
+    else:
+        t = split_param(st.ckind, st.cdata, st.coff, st.sc[s], st.sta[s], st.stb[s], mode, zx, zy)
     if insert_on_subcurve(st, s, t, sbuf):
         st.cnt[S.N_CURVE_SPLIT] += 1
         return True
