@@ -336,7 +336,8 @@ def split_ball(st, p, factor, near2, sbuf, work):
 
 @njit(cache=True)
 def split_curve(st, s, z, sbuf):
-    """SPLITCURVE(s, z): split at the perpendicular-bisector point (or the angle-bisector one).
+    """SPLITCURVE(s, z): split at the perpendicular-bisector point (or the angle-bisector one;
+    above 30 deg, at a concentric shell when one end is an input point).
 
     Refused (False, cnt[SHRUNK] = s) for a subcurve shorter than 2^-40 of the model's size: no
     input feature asks for that, but a corner whose triangle cannot meet kappa whatever its
@@ -359,7 +360,8 @@ def split_curve(st, s, z, sbuf):
         # at a power-of-two distance from it, between a third and two thirds of its chord, so
         # that the edges at a corner reach equal lengths (at a 100 deg corner above 32 deg the
         # midpoints left them at 1 : 1.41, and the corner triangle bad, for ever)
-        dist = 2.0 ** math.floor(math.log2(2.0 * math.sqrt(_d2(st, a, st.xy[b, 0], st.xy[b, 1])) / 3.0))
+        chord = math.sqrt(_d2(st, a, st.xy[b, 0], st.xy[b, 1]))
+        dist = 2.0 ** math.floor(math.log2(2.0 * chord / 3.0))
         t = distance_param(st.ckind, st.cdata, st.coff, st.sc[s], st.sta[s], st.stb[s], dist,
                            a < n_in)
     else:
