@@ -113,7 +113,7 @@ def _unexplained(r, prcc, kappa):
     d_0(p) = (sqrt 2 - 1) lfs_0(p) (the invariant checker's test, :func:`~..verify.explain`)."""
     from types import SimpleNamespace
 
-    from scipy.spatial import cKDTree
+    from ..refine.driver import initial_ball_radius
 
     v, t = np.asarray(r["vertices"], float), np.asarray(r["triangles"], np.int64)
     below = np.flatnonzero(_smallest_angle_below(v[t], kappa))
@@ -121,10 +121,9 @@ def _unexplained(r, prcc, kappa):
     corners = np.flatnonzero(prcc.acute_corners(90.0))
     if not len(below) or not len(corners):
         return len(below)
-    lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1]
     probe = SimpleNamespace(points=np.vstack([v, pts[corners]]), triangles=t,
                             lopped=len(v) + np.arange(len(corners)),
-                            ball_radius=(math.sqrt(2.0) - 1.0) * lfs0)
+                            ball_radius=initial_ball_radius(pts, corners))
     return int((explain(probe, below) < 0).sum())
 
 

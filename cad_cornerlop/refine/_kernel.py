@@ -344,7 +344,8 @@ def split_curve(st, s, z, sbuf):
     edges' ratio (a 100 deg corner above 32 deg) halves them in turn down to 1e-16."""
     a = st.sa[s]
     b = st.sb[s]
-    if _d2(st, a, st.xy[b, 0], st.xy[b, 1]) < st.par[S.TINY2]:
+    ab2 = _d2(st, a, st.xy[b, 0], st.xy[b, 1])
+    if ab2 < st.par[S.TINY2]:
         st.cnt[S.SHRUNK] = s
         st.cnt[S.LAST_V] = a
         return False
@@ -360,8 +361,7 @@ def split_curve(st, s, z, sbuf):
         # at a power-of-two distance from it, between a third and two thirds of its chord, so
         # that the edges at a corner reach equal lengths (at a 100 deg corner above 32 deg the
         # midpoints left them at 1 : 1.41, and the corner triangle bad, for ever)
-        chord = math.sqrt(_d2(st, a, st.xy[b, 0], st.xy[b, 1]))
-        dist = 2.0 ** math.floor(math.log2(2.0 * chord / 3.0))
+        dist = 2.0 ** math.floor(math.log2(2.0 * math.sqrt(ab2) / 3.0))
         t = distance_param(st.ckind, st.cdata, st.coff, st.sc[s], st.sta[s], st.stb[s], dist,
                            a < n_in)
     else:

@@ -62,7 +62,8 @@ EXP0 = 4  # binary exponent of (model size)^2 minus 120: bucket 0
 ARCS = 5  # 1: protect lopped balls with pseudo-input arcs (Section 6)
 STEINER = 6  # 0 off-centre / circumcentre, 1 locally optimal point on the bisector
 TINY2 = 7  # squared length below which a subcurve is not split: 2^-80 of the model's diagonal^2
-N_PAR = 8
+OPT_FLOOR = 8  # optimal points: least distance from the shortest edge, per its length (0: none)
+N_PAR = 9
 
 # -- region labels --------------------------------------------------------------------------
 OUTSIDE = -1

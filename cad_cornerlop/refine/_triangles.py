@@ -119,11 +119,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
     offc = par[S.OFFCENTER]
     optimal = par[S.STEINER] == 1.0
     b2 = 0.25 / sin2 if sin2 > 0.0 else 0.0
-    # optimal points above 30 deg: not nearer the shortest edge than the off-centre (B < 1
-    # there, and at 33 deg a corner's edges shrank geometrically until no point could be placed)
-    ofloor = 0.0
-    if sin2 > 0.25:
-        ofloor = offc if offc > 0.0 else 0.475 / math.tan(0.5 * math.asin(math.sqrt(sin2)))
+    ofloor = par[S.OPT_FLOOR]
     exp0 = int(par[S.EXP0])
     n_in = cnt[S.N_IN]
     while cnt[S.QT_LEN] > 0:

@@ -149,6 +149,12 @@ def _with_arc_records(curves, acute, deg):
     return (kind, off, data, left, right, maxlen2), (arc0, arcn, n_real)
 
 
+def initial_ball_radius(pts, corners) -> np.ndarray:
+    """d_0(p) = (sqrt 2 - 1) lfs_0(p) at the input points ``corners`` (steps 3-4): lfs_0 the
+    distance to the nearest other input point, as the kernel's ``lop_corners`` takes it."""
+    return (math.sqrt(2.0) - 1.0) * cKDTree(pts).query(pts[corners], 2)[0][:, 1]
+
+
 def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
     """Cap on d(p)^2 at each input point: (h / 2)^2 for the target edge length h (from the
     smallest area bound, and the least of the size function over B(p, 2 d(p))), and half the
@@ -159,7 +165,7 @@ def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
     B(p). Its circumcircle is empty of p, so its radius is below |c - p| < d(p): the triangle
     lies within 2 d(p) of p and its area is below (3 sqrt 3 / 4) d^2 <= (3 sqrt 3 / 16) h^2, under
     the bound sqrt(3) / 4 h^2, if h is the least size anywhere there (its centroid included).
-    The least is taken over rings of samples (the corners' lfs_0 d(p) is used when smaller)."""
+    The least is taken over rings of samples (the corners' d_0(p) is used when smaller)."""
     cap = np.full(len(pts), np.inf)
     ends = np.asarray(ends, np.int64)
     for e in (0, 1):  # half the max edge: the subcurve p-x then stays clear of the length test
@@ -173,12 +179,12 @@ def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
         cap = np.minimum(cap, 0.25 * h * h)
         corners = np.flatnonzero(acute)
         if len(corners):
-            lfs0 = cKDTree(pts).query(pts[corners], 2)[0][:, 1]  # the kernel's lfs_0 at p
+            d0 = initial_ball_radius(pts, corners)
             ang = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
             ring = np.stack([np.cos(ang), np.sin(ang)], 1)
             frac = np.array([0.25, 0.5, 0.75, 1.0])
             for _ in range(3):  # d shrinks with the cap, and so does the disk it covers
-                d = np.minimum(np.sqrt(cap[corners]), (math.sqrt(2.0) - 1.0) * lfs0)
+                d = np.minimum(np.sqrt(cap[corners]), d0)
                 xy = (pts[corners, None, None, :] + (2.0 * d)[:, None, None, None]
                       * frac[None, :, None, None] * ring[None, None, :, :]).reshape(-1, 2)
                 hs = np.broadcast_to(np.asarray(opts.size(xy[:, 0], xy[:, 1]), float), (len(xy),))
@@ -293,6 +299,11 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.SPLIT_MODE] = 1.0 if opts.split == "angle" else 0.0
     aim = math.radians(opts.min_angle if opts.offcenter_angle is None else opts.offcenter_angle)
     par[S.OFFCENTER] = 0.475 / math.tan(aim / 2.0) if (opts.offcenters and kappa > 0) else 0.0
+    # optimal points above 30 deg: not nearer the shortest edge than the off-centre (B < 1
+    # there, and at 33 deg a corner's edges shrank geometrically until no point could be
+    # placed); with circumcentres, the off-centre kappa would give
+    if par[S.SIN_KAPPA] ** 2 > 0.25:
+        par[S.OPT_FLOOR] = par[S.OFFCENTER] or 0.475 / math.tan(kappa / 2.0)
     par[S.STEINER] = 1.0 if opts.steiner == "optimal" else 0.0
     diag2 = float(((pts.max(0) - pts.min(0)) ** 2).sum())
     par[S.EXP0] = math.frexp(diag2)[1] - 120
