@@ -92,26 +92,12 @@ def _kinds(curves):
     return sorted({type(c).__name__ for c in curves})
 
 
-def _loops(obj, **kw):
-    """The loops handed to PRCC.from_faces (same frame and tolerance as from_cad)."""
-    prcc, info = from_cad(obj, **kw)
-    loops, sources, _, _ = occ.face_loops(info.faces, info.plane, info.tol)
-    return loops, sources, info
+def _region_areas(prcc):
+    """Signed area of each region from the complex's exact curves and sides (positive when the
+    sides are right); compared below with OCC's own face areas."""
+    from cad_cornerlop.curves.measure import region_measures
 
-
-def _signed_area(loop):
-    """Signed area of the loop traversed in order (each curve oriented by endpoint matching)."""
-    pts = []
-    for k, c in enumerate(loop):
-        p = np.asarray(c.point(np.linspace(c.t0, c.t1, 200)))
-        nxt = loop[(k + 1) % len(loop)]
-        ends_next = np.asarray(nxt.point(np.array([nxt.t0, nxt.t1])))
-        if len(loop) > 1 and min(np.linalg.norm(p[0] - ends_next, axis=1)) < min(np.linalg.norm(p[-1] - ends_next, axis=1)):
-            p = p[::-1]
-        pts.append(p[:-1])
-    p = np.concatenate(pts)
-    x, y = p[:, 0], p[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+    return region_measures(prcc.curves, prcc.left, prcc.right, len(prcc.region_names))[0]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -216,11 +202,12 @@ def test_tilted_plane_outer_ccw_with_hole():
     normal = np.array([1.0, -2.0, 2.0]) / 3.0
     plane = cq.Plane(origin=(1, 2, 3), xDir=(2, 1, 0), normal=tuple(normal))
     w = cq.Workplane(plane).rect(3, 2).circle(0.5)
-    loops, _, info = _loops(w)
+    prcc, info = from_cad(w)
     o, x, y = info.plane
     np.testing.assert_allclose(np.cross(x, y), normal, atol=1e-14)  # the face normal (+z of the sketch)
-    assert len(loops) == 1 and len(loops[0]) == 2
-    assert _signed_area(loops[0][0]) == pytest.approx(6.0, rel=1e-4)
+    assert len(info.faces) == 1 and len(prcc.curves) == 5
+    # the rectangle has the face on its left (counter-clockwise), the circle on its right
+    assert _region_areas(prcc)[0] == pytest.approx(6.0 - math.pi * 0.25, rel=1e-12)
     # the nested circle became a hole of a valid face (a one-curve loop has no traversal direction)
     from OCP.BRepCheck import BRepCheck_Analyzer
 
@@ -259,8 +246,12 @@ def test_sketch_off_the_origin_is_meshed_in_global_coordinates():
 
 def test_explicit_plane_flips_orientation():
     s = cq.Sketch().rect(2, 1)
-    loops, _, _ = _loops(s, plane=((0, 0, 0), (1, 0, 0), (0, 0, -1)))
-    assert _signed_area(loops[0][0]) == pytest.approx(-2.0, rel=1e-6)
+    prcc, info = from_cad(s, plane=((0, 0, 0), (1, 0, 0), (0, 0, -1)))
+    np.testing.assert_allclose(np.cross(*info.plane[1:]), (0, 0, -1), atol=1e-14)
+    # y is mirrored, so the edges' orientations are read against the flipped normal: the
+    # face's area from the sides is still OCC's, and the face is inside
+    assert _region_areas(prcc)[0] == pytest.approx(2.0, rel=1e-12)
+    assert prcc.region_at([(0.0, 0.0), (0.0, 0.7)]).tolist() == [0, -1]
 
 
 def test_reversed_edges_give_connected_loops():
@@ -272,13 +263,12 @@ def test_reversed_edges_give_connected_loops():
         n_rev += exp.Current().Orientation() == TopAbs_REVERSED
         exp.Next()
     assert n_rev > 0  # the hole's edges are reversed in the face
-    loops, _, _ = _loops(s)
-    for loop in loops[0]:
-        ends = [np.asarray(c.point(np.array([c.t0, c.t1]))) for c in loop]
-        for k in range(len(loop)):
-            a, b = ends[k], ends[(k + 1) % len(loop)]
-            assert min(np.linalg.norm(pa - pb) for pa in a for pb in b) < 1e-12
-    assert _signed_area(loops[0][0]) > 0 > _signed_area(loops[0][1])
+    # every curve end is a point shared with the next curve (no open loop), and the sides read
+    # off the edge orientations give OCC's area
+    deg = np.bincount(prcc.ends.ravel(), minlength=len(prcc.points))
+    assert np.all(deg == 2)
+    assert _region_areas(prcc)[0] == pytest.approx(occ._area(face), rel=1e-12)
+    assert np.all((prcc.left == 0) != (prcc.right == 0))
 
 
 def test_non_planar_face_refused():
@@ -316,13 +306,9 @@ def _two_faces_one_edge():
 
 def test_shared_edge_one_curve_both_regions():
     faces, mid = _two_faces_one_edge()
-    loops, sources, info = _loops(faces)
+    prcc, info = from_cad(faces)
     assert len(info.edges) == 7 and len(info.faces) == 2
-    shared = [c for c in loops[0][0] if any(c is d for d in loops[1][0])]
-    assert len(shared) == 1
     (sid,) = info.edge_ids([cq.Edge(mid)])
-    assert sid in sources[0][0] and sid in sources[1][0]
-    prcc, _ = from_cad(faces)
     assert len(prcc.curves) == 7
     (k,) = np.flatnonzero(np.asarray(prcc.source) == sid)
     assert sorted((int(prcc.left[k]), int(prcc.right[k]))) == [0, 1]
@@ -332,24 +318,23 @@ def test_shared_edge_one_curve_both_regions():
 def test_separately_built_squares_merge_edge():
     a = cq.Sketch().push([(0.5, 0.5)]).rect(1, 1)
     b = cq.Sketch().push([(1.5, 0.5)]).rect(1, 1)
-    loops, _, info = _loops([a, b])
-    assert len(info.edges) == 7
-    assert len(from_cad([a, b])[0].curves) == 7
-    assert sum(any(c is d for d in loops[1][0]) for c in loops[0][0]) == 1
+    prcc, info = from_cad([a, b])
+    assert len(info.edges) == 7 and len(prcc.curves) == 7
+    both = np.flatnonzero((prcc.left >= 0) & (prcc.right >= 0))
+    assert len(both) == 1
+    np.testing.assert_allclose(prcc.curves[both[0]].point(0.5), (1.0, 0.5), atol=1e-14)
+    np.testing.assert_allclose(_region_areas(prcc), [1.0, 1.0], rtol=1e-12)
 
 
 def test_disk_and_plate_with_hole_merge_circle():
     plate = cq.Sketch().rect(4, 4).circle(1, mode="s")
     disk = cq.Sketch().circle(1)
-    loops, sources, info = _loops([plate, disk])
+    prcc, info = from_cad([plate, disk])
     assert len(info.faces) == 2 and len(info.edges) == 5
-    hole = loops[0][1]
-    assert len(hole) == 1 and hole[0] is loops[1][0][0]
-    assert sources[0][1] == sources[1][0]
-    prcc, _ = from_cad([plate, disk])
     assert len(prcc.curves) == 5
-    inner = np.flatnonzero(np.asarray(prcc.source) == sources[1][0][0])
-    assert len(inner) >= 1
+    inner = np.flatnonzero([type(c).__name__ == "CircleArc" for c in prcc.curves])
+    assert len(inner) == 1
+    np.testing.assert_allclose(_region_areas(prcc), [16.0 - math.pi, math.pi], rtol=1e-12)
     for k in inner:  # the plate on one side, the disk on the other
         assert sorted((int(prcc.left[k]), int(prcc.right[k]))) == [0, 1]
 

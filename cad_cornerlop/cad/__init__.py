@@ -30,15 +30,21 @@ class CadInfo:
         The OCC faces; ``faces[r]`` is region ``r`` (with several faces, their images after OCC's
         General Fuse, which splits edges at T-junctions so touching faces share edges).
     tol : float
-        Absolute tolerance used for coplanarity and for merging coincident edges.
+        Absolute tolerance used for coplanarity and for matching selected edges geometrically.
+    checks : list of occ.FaceCheck
+        Per face, OCC's area and boundary length and the complex's, which agreed (see
+        :func:`cad_cornerlop.cad.occ.check_against_occ`; :meth:`Mesh.verify` compares the mesh's
+        region areas with OCC's too).
     """
 
     plane: tuple
     edges: list
     faces: list
     tol: float = 0.0
+    checks: list = field(default_factory=list, repr=False)
     _alias: list = field(default_factory=list, repr=False)
     _face_alias: list = field(default_factory=list, repr=False)
+    _index: object = field(default=None, repr=False)
 
     def edge_ids(self, objs):
         """Source ids of CAD edges (a selection such as ``sketch.edges(">X")``, a ShapeList, an Edge,
@@ -52,7 +58,9 @@ class CadInfo:
         """
         from . import occ
 
-        return self._ids(objs, "edge", lambda s: occ.match_edges(s, self._alias, self.plane, self.tol))
+        if self._index is None:
+            self._index = occ.EdgeIndex(self._alias, self.tol)
+        return self._ids(objs, "edge", self._index)
 
     def face_ids(self, objs):
         """Region ids of CAD faces (a selection, a ShapeList, a Face, or a list of those).
@@ -105,7 +113,9 @@ def from_cad(obj, *, plane=None, faces=None):
     Raises
     ------
     CADError
-        Unknown object type, non-planar or non-coplanar faces, overlapping faces.
+        Unknown object type, non-planar or non-coplanar faces, overlapping faces, a curve end
+        beyond its vertex's tolerance, or curves whose exact area or length of a face differs
+        from OCC's (:func:`~cad_cornerlop.cad.occ.check_against_occ`).
 
     Examples
     --------
@@ -114,21 +124,26 @@ def from_cad(obj, *, plane=None, faces=None):
     >>> len(info.edges), len(info.faces)  # doctest: +SKIP
     (4, 1)
     """
-    from ..prcc import PRCC
+    from ..prcc import PRCC, TOL_REL
     from . import occ
 
     all_faces = occ.collect_faces(_shapes(obj))
     chosen = _select_faces(all_faces, faces, occ)
-    tol = occ.REL_TOL * occ.model_size(chosen)
+    size = occ.model_size(chosen)
+    tol = occ.REL_TOL * size
     frame = occ.sketch_frame(chosen[0]) if plane is None else _frame(plane)
     occ.check_coplanar(chosen, frame, tol)
     occ.check_overlap(chosen, occ.REL_TOL)
     fused, history = occ.fuse_faces(chosen)
-    loops, sources, edges, alias = occ.face_loops(fused, frame, tol)
-    alias += occ.history_alias(history, alias)
-    prcc = PRCC.from_faces(loops, sources=sources)
-    info = CadInfo(plane=tuple(frame), edges=edges, faces=fused, tol=tol, _alias=alias,
-                   _face_alias=[(f, k) for k, f in enumerate(chosen)])
+    cx = occ.face_curves(fused, frame, size)
+    alias = cx.alias + occ.history_alias(history, cx.alias)
+    lo, hi = cx.points.min(axis=0), cx.points.max(axis=0)
+    checks = occ.check_against_occ(cx.curves, cx.left, cx.right, fused, 0.5 * (lo + hi), cx.gap)
+    prcc = PRCC(cx.points, cx.curves, cx.ends, cx.left, cx.right,
+                region_names=[f"region{f}" for f in range(len(fused))],
+                tol=max(TOL_REL * size, 4.0 * cx.gap))
+    info = CadInfo(plane=tuple(frame), edges=cx.edges, faces=fused, tol=tol, checks=checks,
+                   _alias=alias, _face_alias=[(f, k) for k, f in enumerate(chosen)])
     return prcc, info
 
 

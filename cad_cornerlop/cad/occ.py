@@ -11,11 +11,15 @@ The pipeline, called by :func:`cad_cornerlop.cad.from_cad`:
    that ``xdir x ydir`` is that face's normal (outer loops come out counter-clockwise);
 3. :func:`check_coplanar`, :func:`check_overlap` - refuse what cannot be one 2D sketch;
    :func:`fuse_faces` - split edges at T-junctions so touching faces share boundary edges;
-4. :func:`face_loops` - every unique edge (``IsSame``, then geometric coincidence) to ONE exact 2D
-   curve (:func:`edge_curve`), the faces as loops of those curve objects, the edge ids as sources.
+4. :func:`face_curves` - every unique edge (``IsSame``, then geometric coincidence) to ONE exact 2D
+   curve (:func:`edge_curve`), joined by OCC's vertices, with the faces on its sides read off the
+   edges' orientations in the faces;
+5. :func:`check_against_occ` - the complex's exact area and boundary length of every face against
+   OCC's own (``GProp``), so that a complex that lost or misplaced an edge is refused.
 """
 
 import os
+from typing import NamedTuple
 
 import numpy as np
 from OCP.BOPAlgo import BOPAlgo_Builder
@@ -24,10 +28,11 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace
+from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex
+from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
-from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
+from OCP.BRepTools import BRepTools
 from OCP.GeomAbs import (
     GeomAbs_BezierCurve,
     GeomAbs_BSplineCurve,
@@ -36,14 +41,25 @@ from OCP.GeomAbs import (
     GeomAbs_Line,
     GeomAbs_Plane,
 )
+from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.GProp import GProp_GProps
 from OCP.gp import gp_Pnt, gp_Vec
 from OCP.IFSelect import IFSelect_RetDone
-from OCP.ShapeAnalysis import ShapeAnalysis_Curve, ShapeAnalysis_FreeBounds
+from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
 from OCP.ShapeFix import ShapeFix_Face
 from OCP.STEPControl import STEPControl_Reader
-from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED, TopAbs_WIRE
-from OCP.TopExp import TopExp
+from OCP.TopAbs import (
+    TopAbs_EDGE,
+    TopAbs_EXTERNAL,
+    TopAbs_FACE,
+    TopAbs_FORWARD,
+    TopAbs_IN,
+    TopAbs_INTERNAL,
+    TopAbs_REVERSED,
+    TopAbs_VERTEX,
+    TopAbs_WIRE,
+)
+from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS, TopoDS_Shape
 from OCP.TopTools import TopTools_HSequenceOfShape, TopTools_IndexedMapOfShape
 
@@ -58,16 +74,23 @@ __all__ = [
     "check_overlap",
     "fuse_faces",
     "history_alias",
-    "face_loops",
+    "Complex",
+    "face_curves",
     "edge_curve",
     "model_size",
+    "EdgeIndex",
     "match_edges",
+    "check_against_occ",
+    "face_measures",
     "match_faces",
     "subshapes",
 ]
 
 # Relative tolerances (times the model size): coplanarity and coincidence of separately built edges.
 REL_TOL = 1e-7
+# Relative floor (times the model size) of the distance within which vertices are merged; OCC's
+# own vertex tolerance decides above it.
+TOL_FLOOR = 1e-9
 # Total-variation bound of a sampled (PyCurve) edge: sampled turning times this factor, plus a floor.
 TV_SAFETY = 1.5
 TV_SAMPLES = 256
@@ -474,121 +497,362 @@ def history_alias(history, alias):
 
 
 
-def face_loops(faces, frame, tol):
-    """Loops of exact 2D curves for ``faces``, one curve object per unique edge.
+class Complex(NamedTuple):
+    """The curve complex of a set of faces, read off OCC's topology by :func:`face_curves`."""
 
-    Returns ``(loops, sources, edges, alias)``: ``loops[f]`` the loops of face ``f`` (outer wire
-    first, then holes), each a list of curves in wire order; ``sources`` the same nesting of edge
-    ids; ``edges[i]`` the representative TopoDS edge of id ``i``; ``alias`` a list of
-    ``(TopoDS_Edge, id)`` of every OCC edge met (edges coinciding geometrically share one id).
+    points: np.ndarray  # (n, 2) float64, one per vertex (cluster) used
+    curves: list  # exact 2D curves, one per unique edge
+    ends: np.ndarray  # (nc, 2) int64 point of each curve's P(t0), P(t1)
+    left: np.ndarray  # (nc,) int64 face on the left (increasing parameter), -1 none
+    right: np.ndarray  # (nc,) int64 face on the right, -1 none
+    edges: list  # representative TopoDS edge of each curve (source id = curve index)
+    alias: list  # (TopoDS_Edge, id) for every OCC edge met
+    gap: float  # largest distance between a curve's end and its point (within vertex tolerance)
+
+
+def face_curves(faces, frame, size):
+    """The curve complex of ``faces`` from OCC's topology: one exact 2D curve per unique edge.
+
+    Each face's edges come with their orientation in the face (``TopExp_Explorer`` composes the
+    face's, the wire's and the edge's), and OCC keeps the face's material on the left of its
+    oriented edges as seen against the face's normal.  So the side of every curve follows from
+    the edge's orientation, the face normal against the sketch normal, and whether the curve's
+    parameter runs with the edge: no loop is traced, and a wire holding several loops (CadQuery's
+    ``Sketch.fillet`` on a face with holes), pinched loops and tangent holes need nothing
+    special.  An edge a face holds twice with opposite orientations (a slit) has the face on both
+    sides.
+
+    Curve ends are joined by OCC's vertices, not by distance: the vertices of a face are merged
+    when they are within the larger of their tolerances and ``TOL_FLOOR * size`` (tolerant STEP
+    files), and each merged vertex becomes one point, placed on the end of a curve that cannot
+    move (an arc, ellipse or spline end; lines are rebuilt between the points).  Edges of
+    different faces that coincide geometrically (the same end vertices and every sample point of
+    each within tolerance of the other *on its own parameter range*) become one curve.
+
+    Raises
+    ------
+    CADError
+        A curve end farther from its vertex than the vertex's tolerance, an edge a face holds
+        twice with one orientation, two faces on the same side of an edge (overlap).
     """
     fr = _Frame(frame)
-    emap = TopTools_IndexedMapOfShape()
+    normal = np.cross(fr.xdir, fr.ydir)
+    emap, vmap = TopTools_IndexedMapOfShape(), TopTools_IndexedMapOfShape()
     for f in faces:
         TopExp.MapShapes_s(f, TopAbs_EDGE, emap)
+        TopExp.MapShapes_s(f, TopAbs_VERTEX, vmap)
     raw = [TopoDS.Edge_s(emap.FindKey(i)) for i in range(1, emap.Size() + 1)]
-    keep = [k for k, e in enumerate(raw) if not BRep_Tool.Degenerated_s(e)]
-    curves = {k: edge_curve(raw[k], fr) for k in keep}
-    rep = _coincident(raw, keep, curves, tol)
-    ids = {}
-    for k in keep:
-        if rep[k] == k:
-            ids[k] = len(ids)
-    edges = [raw[k] for k in keep if rep[k] == k]
-    alias = [(raw[k], ids[rep[k]]) for k in keep]
-    loops, sources = [], []
+    floor = TOL_FLOOR * size
+    cluster, ctol, vxy = _vertex_clusters(vmap, fr, floor)
+    keep, curves, vend = [], {}, {}
+    for k, e in enumerate(raw):
+        if BRep_Tool.Degenerated_s(e):
+            continue
+        curves[k] = edge_curve(e, fr)
+        vend[k] = tuple(int(cluster[v]) for v in _end_vertices(e, vmap, k))
+        if vend[k][0] == vend[k][1] and isinstance(curves[k], Line):
+            continue  # a straight edge shorter than its vertices' tolerance: not a curve
+        keep.append(k)
+    rep, along = _coincident(raw, keep, curves, vend, ctol)
+    uniq = [k for k in keep if rep[k] == k]
+    uid = {k: i for i, k in enumerate(uniq)}
+    # the faces on each side of each unique curve
+    side = np.full((len(uniq), 2), -1, np.int64)
     for fi, f in enumerate(faces):
-        outer = BRepTools.OuterWire_s(f)
-        wires = [outer] + [w for w in subshapes(f, TopAbs_WIRE) if not w.IsSame(outer)]
-        floops, fsrc = [], []
-        for w in wires:
-            loop, src = [], []
-            exp = BRepTools_WireExplorer(w, f)
-            while exp.More():
-                e = exp.Current()
-                k = emap.FindIndex(e) - 1
-                if k in curves and not BRep_Tool.IsClosed_s(e, f):  # skip degenerated and seam edges
-                    loop.append(curves[rep[k]])
-                    src.append(ids[rep[k]])
-                exp.Next()
-            if loop:
-                floops.append(loop)
-                fsrc.append(src)
-        if not floops:
-            raise CADError(f"face {fi} has no boundary edges")
-        loops.append(floops)
-        sources.append(fsrc)
-    return loops, sources, edges, alias
+        up = float(_plane_of(f, fi)[2] @ normal) > 0.0
+        ex = TopExp_Explorer(f, TopAbs_EDGE)
+        while ex.More():
+            e = ex.Current()
+            ex.Next()
+            k = emap.FindIndex(e) - 1
+            if k not in rep:  # degenerated, or collapsed into a vertex
+                continue
+            u, ori = uid[rep[k]], e.Orientation()
+            if ori == TopAbs_INTERNAL:
+                sides = (0, 1)
+            elif ori == TopAbs_EXTERNAL:
+                continue
+            else:
+                fwd = (ori == TopAbs_FORWARD) == along[k]
+                sides = (0 if fwd == up else 1,)
+            for s_ in sides:
+                if side[u, s_] == fi:
+                    raise CADError(f"face {fi} holds edge {u} twice with the same orientation "
+                                   f"(near {_fmt(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
+                if side[u, s_] >= 0:
+                    raise CADError(f"faces {side[u, s_]} and {fi} overlap: both lie on the "
+                                   f"{('left', 'right')[s_]} of edge {u} (near "
+                                   f"{_fmt(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
+                side[u, s_] = fi
+    # points: one per vertex cluster, on a curve end that cannot move
+    used = sorted({c for k in uniq for c in vend[k]}, key=lambda c: min(
+        i for i, k in enumerate(uniq) if c in vend[k]))
+    index = {c: i for i, c in enumerate(used)}
+    pts = np.empty((len(used), 2))
+    fixed = np.zeros(len(used), bool)
+    for k in uniq:
+        crv = curves[k]
+        for end, c in enumerate(vend[k]):
+            i = index[c]
+            if fixed[i]:
+                continue
+            if isinstance(crv, Line):
+                pts[i] = vxy[c]
+            else:
+                pts[i] = crv.point(crv.t1 if end else crv.t0)
+                fixed[i] = True
+    out_curves, ends, gap = [], np.empty((len(uniq), 2), np.int64), 0.0
+    for j, k in enumerate(uniq):
+        crv = curves[k]
+        a, b = index[vend[k][0]], index[vend[k][1]]
+        ends[j] = a, b
+        if isinstance(crv, Line):
+            crv = Line(pts[a], pts[b])
+        else:
+            for end, i in ((0, a), (1, b)):
+                g = float(np.hypot(*(crv.point(crv.t1 if end else crv.t0) - pts[i])))
+                allowed = ctol[vend[k][end]]
+                if not g <= allowed:
+                    raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
+                                   f"{g:.3g} from its vertex at {_fmt(pts[i])}, beyond the vertex "
+                                   f"tolerance {allowed:.3g}: the face is not closed")
+                gap = max(gap, g)
+        out_curves.append(crv)
+    alias = [(raw[k], uid[rep[k]]) for k in keep]
+    return Complex(pts, out_curves, ends, side[:, 0].copy(), side[:, 1].copy(),
+                   [raw[k] for k in uniq], alias, gap)
 
 
-def _ends(curve):
-    p = curve.point(np.array([curve.t0, curve.t1], dtype=np.float64))
-    return p[0], p[1]
+def _fmt(p):
+    return f"({float(p[0]):.6g}, {float(p[1]):.6g})"
 
 
-def _coincident(raw, keep, curves, tol):
-    """``rep[k]``: the smallest edge index geometrically coincident with edge ``k`` (union-find)."""
-    rep = {k: k for k in keep}
+def _vertex_clusters(vmap, fr, floor):
+    """``(cluster (nv,), tolerance (nc,), xy (nc, 2))``: vertices within the larger of their
+    tolerances (and ``floor``) of each other form one cluster (union-find over k-d tree pairs)."""
+    from scipy.spatial import cKDTree
 
-    def find(k):
-        while rep[k] != k:
-            k = rep[k]
-        return k
+    nv = vmap.Size()
+    xy = np.empty((nv, 2))
+    tol = np.empty(nv)
+    for i in range(nv):
+        v = TopoDS.Vertex_s(vmap.FindKey(i + 1))
+        xy[i] = fr.point(BRep_Tool.Pnt_s(v))
+        tol[i] = max(BRep_Tool.Tolerance_s(v), floor)
+    parent = np.arange(nv)
 
-    ends = {k: _ends(curves[k]) for k in keep}
-    closed = [k for k in keep if np.linalg.norm(ends[k][0] - ends[k][1]) <= tol]
-    open_ = [k for k in keep if k not in set(closed)]
-    pairs = []
-    if len(open_) > 1:
-        from scipy.spatial import cKDTree
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
 
-        fwd = np.array([np.r_[ends[k][0], ends[k][1]] for k in open_])
-        bwd = np.array([np.r_[ends[k][1], ends[k][0]] for k in open_])
-        tree = cKDTree(fwd)
-        for q in (fwd, bwd):
-            for a, hits in enumerate(tree.query_ball_point(q, 2.0 * tol)):
-                pairs.extend((open_[a], open_[b]) for b in hits if b > a)
-    if len(closed) > 1:  # closed curves (their seams may differ): coarse boxes of 64-point polylines
-        box = np.array([np.r_[p.min(axis=0), p.max(axis=0)] for p in (curves[k].polyline(64) for k in closed)])
-        slack = 0.05 * (box[:, 2:] - box[:, :2]).max(axis=1) + tol
-        near = np.abs(box[:, None, :] - box[None, :, :]).max(axis=2) <= np.maximum(slack[:, None], slack[None, :])
-        pairs.extend((closed[i], closed[j]) for i, j in zip(*np.nonzero(np.triu(near, 1))))
-    for a, b in sorted(set(pairs)):
-        if find(a) != find(b) and _same_edge(raw[a], raw[b], tol):
-            ra, rb = find(a), find(b)
-            rep[max(ra, rb)] = min(ra, rb)
-    return {k: find(k) for k in keep}
+    if nv > 1:
+        for i, j in cKDTree(xy).query_pairs(float(tol.max()), output_type="ndarray"):
+            if np.hypot(*(xy[i] - xy[j])) <= max(tol[i], tol[j]):
+                ri, rj = find(i), find(j)
+                parent[max(ri, rj)] = min(ri, rj)
+    roots = np.array([find(i) for i in range(nv)], np.int64)
+    ctol = np.zeros(nv)
+    np.maximum.at(ctol, roots, tol)
+    return roots, ctol, xy
+
+
+def _end_vertices(edge, vmap, k):
+    """Indices (into ``vmap``) of the vertices at the edge's first and last parameter."""
+    ad = BRepAdaptor_Curve(edge)
+    a, b = ad.FirstParameter(), ad.LastParameter()
+    found = []
+    it = TopExp_Explorer(edge, TopAbs_VERTEX)
+    while it.More():
+        v = TopoDS.Vertex_s(it.Current())
+        it.Next()
+        try:
+            t = BRep_Tool.Parameter_s(v, edge)
+        except Exception:  # no parameter stored: place it by distance to the ends
+            p = _xyz(BRep_Tool.Pnt_s(v))
+            da = np.linalg.norm(p - _xyz(ad.Value(a)))
+            db = np.linalg.norm(p - _xyz(ad.Value(b)))
+            t = a if da <= db else b
+        found.append((t, vmap.FindIndex(v) - 1))
+    if not found:
+        raise CADError(f"OCC edge {k} has no vertices (an infinite or unbounded curve)")
+    first = min(found, key=lambda x: abs(x[0] - a))[1]
+    last = min(found, key=lambda x: abs(x[0] - b))[1]
+    return first, last
+
+
+def _coincident(raw, keep, curves, vend, ctol):
+    """``(rep, along)``: ``rep[k]`` the smallest edge index geometrically coincident with edge
+    ``k``, ``along[k]`` whether ``k``'s parameter runs the same way as ``rep[k]``'s.
+
+    Candidates share both end vertices (as clusters); they coincide when every sample point of
+    each lies on the other within the vertices' tolerance, measured on the edge itself
+    (``BRepExtrema_DistShapeShape`` respects the edge's parameter range: the two halves of a
+    split circle are different edges).
+    """
+    rep, along = {k: k for k in keep}, {k: True for k in keep}
+    groups = {}
+    for k in keep:
+        groups.setdefault(frozenset(vend[k]), []).append(k)
+    for ks in groups.values():
+        for a_, k in enumerate(ks):
+            if rep[k] != k:
+                continue
+            for j in ks[a_ + 1:]:
+                if rep[j] != j:
+                    continue
+                tol = max(ctol[c] for c in vend[k] + vend[j])
+                if _same_edge(raw[k], raw[j], tol):
+                    rep[j] = k
+                    along[j] = _runs_along(curves[j], curves[k], vend[j], vend[k])
+    return rep, along
+
+
+def _runs_along(c, r, ce, re_):
+    """Whether curve ``c`` (end clusters ``ce``) runs the same way as the coincident ``r``."""
+    if ce[0] != ce[1]:
+        return ce == re_
+    from .._prcc_validate import closest_to_point
+
+    s = [closest_to_point(r, r.t0, r.t1, c.point(c.t0 + f * (c.t1 - c.t0)))[1] for f in (0.25, 0.5)]
+    return s[0] < s[1]
+
+
+def _distance_to_edge(p, edge):
+    """Distance from the 3D point ``p`` (gp_Pnt) to the edge, on the edge's own parameter range."""
+    d = BRepExtrema_DistShapeShape(BRepBuilderAPI_MakeVertex(p).Vertex(), edge)
+    return d.Value() if d.IsDone() else np.inf
 
 
 def _same_edge(ea, eb, tol, fractions=(0.125, 0.375, 0.5, 0.625, 0.875)):
     """Whether two OCC edges coincide: interior sample points of each lie on the other within tol."""
-    sa = ShapeAnalysis_Curve()
     for e, other in ((ea, eb), (eb, ea)):
-        ad, ado = BRepAdaptor_Curve(e), BRepAdaptor_Curve(other)
+        ad = BRepAdaptor_Curve(e)
         a, b = ad.FirstParameter(), ad.LastParameter()
         for s in fractions:
-            p = ad.Value(a + s * (b - a))
-            if sa.Project(ado, p, tol, gp_Pnt(), 0.0) > tol:
+            if not _distance_to_edge(ad.Value(a + s * (b - a)), other) <= tol:
                 return False
     return True
+
+
+# ---------------------------------------------------------------------------------------------
+# the complex against the CAD model
+
+
+#: Relative agreement required between the complex's exact area of a face and OCC's.
+AREA_RTOL = 1e-9
+
+
+class FaceCheck(NamedTuple):
+    """One face of :func:`check_against_occ`: OCC's figures and the complex's."""
+
+    occ_area: float
+    area: float
+    occ_length: float
+    length: float
+
+
+def face_measures(face):
+    """``(area, boundary length)`` of an OCC face: the area by ``GProp`` (adaptive, relative error
+    1e-12), the length by ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held
+    twice, a slit, counts twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse)."""
+    props = GProp_GProps()
+    BRepGProp.SurfaceProperties_s(face, props, 1e-12)
+    total = 0.0
+    ex = TopExp_Explorer(face, TopAbs_EDGE)
+    while ex.More():
+        e = TopoDS.Edge_s(ex.Current())
+        ex.Next()
+        if not BRep_Tool.Degenerated_s(e):
+            total += GCPnts_AbscissaPoint.Length_s(BRepAdaptor_Curve(e), 1e-12)
+    return abs(props.Mass()), total
+
+
+def check_against_occ(curves, left, right, faces, origin, gap):
+    """Each face's area and boundary length from the exact 2D curves of the complex (Green's
+    theorem on the curves, with the face on their left or right) against OCC's own figures.
+
+    The area must agree to ``AREA_RTOL`` relative, plus what the merged vertex gaps can account
+    for (``gap`` times the boundary length); the length to 1e-6 relative (OCC integrates it with
+    fixed Gauss points).  This sees what a check of the mesh against the complex cannot: a hole
+    lost or meshed as material, an edge counted twice or dropped, a side taken for the other.
+
+    Returns
+    -------
+    list of :class:`FaceCheck`, one per face.
+
+    Raises
+    ------
+    CADError
+        Naming the face and both figures, on a mismatch.
+    """
+    from ..curves.measure import region_measures
+
+    area, length = region_measures(curves, left, right, len(faces), origin)
+    out = []
+    for fi, f in enumerate(faces):
+        occ_area, occ_len = face_measures(f)
+        out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))
+        slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
+        if not abs(area[fi] - occ_area) <= slack:
+            raise CADError(
+                f"face {fi}: the curves read from it enclose an area of {area[fi]:.10g}, but OCC "
+                f"gives {occ_area:.10g} (difference {area[fi] - occ_area:.3g}): an edge of the "
+                "face was lost, counted twice or put on the wrong side; the face is not meshed")
+        if not abs(length[fi] - occ_len) <= 1e-6 * occ_len + 4.0 * gap:
+            raise CADError(
+                f"face {fi}: the curves read from it have a boundary length of {length[fi]:.10g}, "
+                f"but OCC gives {occ_len:.10g}: an edge of the face was lost or counted twice")
+    return out
 
 
 # ---------------------------------------------------------------------------------------------
 # user selections -> source / region ids
 
 
-def match_edges(shapes, alias, frame, tol):
-    """Source ids of the edges of ``shapes`` (``IsSame``, else geometric coincidence); ``-1`` if none."""
-    out = []
-    for shape in shapes:
-        for e in subshapes(shape, TopAbs_EDGE):
-            if BRep_Tool.Degenerated_s(e):
-                continue
-            hits = sorted({i for ek, i in alias if ek.IsSame(e)})  # several for a split edge
-            if not hits:
-                hits = [next((i for ek, i in alias if _close_ends(ek, e, tol) and _same_edge(ek, e, tol)), -1)]
-            out.extend(hits)
-    return out
+class EdgeIndex:
+    """Source ids of OCC edges: ``IsSame`` through one ``TopTools_IndexedMapOfShape`` (hashing, so
+    a selection of all 6,400 edges of a plate costs one look-up each), else geometric coincidence
+    with an edge of the sketch (same end points within ``tol``, found through a k-d tree of the
+    end points, and :func:`_same_edge` on the edges' own ranges)."""
+
+    def __init__(self, alias, tol):
+        self.map, self.ids, self.tol = TopTools_IndexedMapOfShape(), [], tol
+        for e, i in alias:
+            k = self.map.FindIndex(e)
+            if k == 0:
+                self.map.Add(e)
+                self.ids.append({i})
+            else:
+                self.ids[k - 1].add(i)  # an input edge split into several pieces
+        self._tree = None
+
+    def __call__(self, shapes):
+        """Source ids of the edges of ``shapes``, in order (several for a split edge); -1 if none."""
+        out = []
+        for shape in shapes:
+            for e in subshapes(shape, TopAbs_EDGE):
+                if BRep_Tool.Degenerated_s(e):
+                    continue
+                k = self.map.FindIndex(e)
+                out.extend(sorted(self.ids[k - 1]) if k else [self._geometric(e)])
+        return out
+
+    def _geometric(self, e):
+        from scipy.spatial import cKDTree
+
+        if self._tree is None:
+            keys = [TopoDS.Edge_s(self.map.FindKey(k)) for k in range(1, self.map.Size() + 1)]
+            self._keys = keys
+            self._tree = cKDTree(np.array([_xyz(BRep_Tool.Pnt_s(_vertices(k)[0])) for k in keys]))
+        pa = [_xyz(BRep_Tool.Pnt_s(v)) for v in _vertices(e)]
+        for p in pa:  # either end of e may be the candidate's first vertex
+            for j in self._tree.query_ball_point(p, self.tol):
+                g = self._keys[j]
+                if _close_ends(g, e, self.tol) and _same_edge(g, e, self.tol):
+                    return min(self.ids[j])
+        return -1
 
 
 def _close_ends(ea, eb, tol):
@@ -597,6 +861,11 @@ def _close_ends(ea, eb, tol):
     d1 = max(np.linalg.norm(pa[0] - pb[0]), np.linalg.norm(pa[1] - pb[1]))
     d2 = max(np.linalg.norm(pa[0] - pb[1]), np.linalg.norm(pa[1] - pb[0]))
     return min(d1, d2) <= tol
+
+
+def match_edges(shapes, alias, frame, tol):
+    """Source ids of the edges of ``shapes`` (see :class:`EdgeIndex`); ``-1`` if none."""
+    return EdgeIndex(alias, tol)(shapes)
 
 
 def match_faces(shapes, faces, rel_tol, alias=()):
