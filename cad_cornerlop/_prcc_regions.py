@@ -111,7 +111,10 @@ def arrangement(points, curves, ends, is_line, polys):
     ring_id = np.repeat(np.arange(len(cycles)), ring_len)
     nxt_pt = np.arange(len(xy)) + 1
     nxt_pt[ring_start + ring_len - 1] = ring_start
-    area = 0.5 * np.bincount(ring_id, xy[:, 0] * xy[nxt_pt, 1] - xy[:, 1] * xy[nxt_pt, 0], len(cycles))
+    # shoelace about a point of the model: on raw coordinates far from the origin (survey data
+    # at 1.5e6) the products cancel and a small hole's orientation comes out at random
+    loc = xy - 0.5 * (xy.min(axis=0) + xy.max(axis=0))
+    area = 0.5 * np.bincount(ring_id, loc[:, 0] * loc[nxt_pt, 1] - loc[:, 1] * loc[nxt_pt, 0], len(cycles))
     ring = lambda k: xy[ring_start[k]:ring_start[k] + ring_len[k]]  # noqa: E731
     g = coo_matrix((np.ones(nc), (ends[:, 0], ends[:, 1])), shape=(len(points),) * 2)
     comp_of_point = connected_components(g, directed=False)[1]
@@ -241,7 +244,10 @@ def assign_regions(faces, lf, rf, holes=(), seeds=(), default_name="default", on
 
 
 def loop_orientation_area(xy):
-    """Signed (shoelace) area of a closed polyline ``xy (k, 2)``: > 0 counter-clockwise."""
+    """Signed (shoelace) area of a closed polyline ``xy (k, 2)``: > 0 counter-clockwise.
+
+    Taken about the polyline's own box centre, so coordinates far from the origin do not cancel."""
+    xy = xy - 0.5 * (xy.min(axis=0) + xy.max(axis=0))
     x, y = xy[:, 0], xy[:, 1]
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
 

@@ -135,10 +135,21 @@ class PRCC:
         if not occ:
             raise GeometryError("empty input: no faces with curves")
         ocurves = [c for *_, c in occ]
-        xy = [np.asarray(points, np.float64).reshape(-1, 2),
-              _val.endpoints(ocurves, np.array([isinstance(c, Line) for c in ocurves], bool)).reshape(-1, 2)]
-        pts, idx, tol = _snap(np.concatenate(xy), _bbox_size(xy, ocurves), tol)
+        is_line = np.array([isinstance(c, Line) for c in ocurves], bool)
+        xy = [np.asarray(points, np.float64).reshape(-1, 2), _val.endpoints(ocurves, is_line).reshape(-1, 2)]
+        pts, idx, tol = _snap(np.concatenate(xy), _bbox_size(xy, ocurves), tol, _end_rank(len(xy[0]), is_line))
         nfree = len(xy[0])
+        collapsed = is_line & (idx[nfree::2] == idx[nfree + 1::2])
+        if collapsed.any():  # a straight piece shorter than the tolerance: its ends merge
+            gone = {occ[n][:3] for n in np.flatnonzero(collapsed)}
+            keep = [[[k for k in range(len(loop)) if (f, l, k) not in gone] for l, loop in enumerate(loops)]
+                    for f, loops in enumerate(faces)]
+            faces = [[[loop[k] for k in ks] for loop, ks in zip(loops, kl)] for loops, kl in zip(faces, keep)]
+            if sources is not None:
+                sources = [[[sources[f][l][k] for k in ks] for l, ks in enumerate(kl)] for f, kl in enumerate(keep)]
+            return cls.from_faces(faces, sources=sources, region_names=region_names,
+                                  region_max_area=region_max_area, source_names=source_names,
+                                  points=points, tol=tol)
         uid, uniq, ends, by_pair, occ_ends, occ_uid, occ_flip = {}, [], [], {}, {}, {}, {}
         for n, (f, l, k, c) in enumerate(occ):
             a, b = idx[nfree + 2 * n], idx[nfree + 2 * n + 1]
@@ -199,9 +210,10 @@ class PRCC:
         free = np.asarray(points, np.float64).reshape(-1, 2)
         if not curves and not len(free):
             raise GeometryError("empty input: no points and no curves")
-        raw = _val.endpoints(curves, np.array([isinstance(c, Line) for c in curves], bool))
+        is_line = np.array([isinstance(c, Line) for c in curves], bool)
+        raw = _val.endpoints(curves, is_line)
         xy = [free, raw.reshape(-1, 2)]
-        pts, idx, tol = _snap(np.concatenate(xy), _bbox_size(xy, curves), tol)
+        pts, idx, tol = _snap(np.concatenate(xy), _bbox_size(xy, curves), tol, _end_rank(len(free), is_line))
         ends = idx[len(free):].reshape(-1, 2)
         moved = np.flatnonzero((pts[ends] != raw).any(axis=(1, 2)))
         for c in moved:
@@ -231,7 +243,10 @@ class PRCC:
         for g in polys:
             if g.is_empty:
                 continue
-            faces.append([_ring_lines(r) for r in (g.exterior, *g.interiors)])
+            rings = [_ring_xy(r) for r in (g.exterior, *g.interiors)]
+            size = float(np.hypot(*(np.ptp(rings[0], axis=0))))
+            rings = _node_rings(rings, TOL_REL * (size or 1.0) if tol is None else float(tol))
+            faces.append([[Line(r[i], r[(i + 1) % len(r)]) for i in range(len(r))] for r in rings])
         return cls.from_faces(faces, tol=tol)
 
     @classmethod
@@ -448,8 +463,19 @@ def _bbox_size(xy, curves):
     return d if d > 0 else 1.0
 
 
-def _snap(xy, size, tol):
-    """Merge points closer than ``tol``: ``(points, index into points per input row, tol)``."""
+def _end_rank(nfree, is_line):
+    """Which input row of a snapped cluster gives its coordinates: isolated points first, then
+    the ends of curves that cannot move (arcs, splines: the point must stay on them), then line
+    ends (lines are rebuilt between the snapped points)."""
+    return np.r_[np.zeros(nfree, np.int64), np.repeat(np.where(is_line, 2, 1), 2)]
+
+
+def _snap(xy, size, tol, priority=None):
+    """Merge points closer than ``tol``: ``(points, index into points per input row, tol)``.
+
+    Clusters come in order of first appearance; each takes the coordinates of its row of the
+    lowest ``priority`` (the first such row), so a line end snapped onto an arc's end leaves the
+    point on the arc."""
     tol = TOL_REL * size if tol is None else float(tol)
     if not np.isfinite(xy).all():
         i = int(np.flatnonzero(~np.isfinite(xy).all(axis=1))[0])
@@ -462,7 +488,13 @@ def _snap(xy, size, tol):
     order = np.argsort(first)  # clusters in order of first appearance
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
-    return xy[np.sort(first)], rank[lab], tol
+    pick = np.sort(first)
+    if priority is not None and len(pairs):
+        key = np.asarray(priority, np.int64) * len(xy) + np.arange(len(xy))  # lowest priority, then first
+        best = np.full(len(first), np.iinfo(np.int64).max)
+        np.minimum.at(best, rank[lab], key)
+        pick = best % len(xy)
+    return xy[pick], rank[lab], tol
 
 
 def _snapped_line(c, a, b, raw):
@@ -491,13 +523,53 @@ def _reversed(c, ab, u, uab):
     return s[1] < s[0]
 
 
-def _ring_lines(ring):
+def _ring_xy(ring):
+    """The distinct consecutive vertices of a shapely ring, without the closing repeat."""
     xy = np.asarray(ring.coords)[:, :2]
     keep = np.r_[True, np.any(np.diff(xy, axis=0) != 0, axis=1)]
     xy = xy[keep]
     if len(xy) > 1 and np.array_equal(xy[0], xy[-1]):
         xy = xy[:-1]
-    return [Line(xy[i], xy[(i + 1) % len(xy)]) for i in range(len(xy))]
+    return xy
+
+
+def _node_rings(rings, tol):
+    """Rings with a vertex inserted wherever a vertex of another ring lies on one of their sides
+    (within ``tol``, away from the side's ends): a hole touching the exterior, or another hole,
+    at one point (valid in shapely: a zero input angle) then shares that point with it."""
+    if len(rings) < 2:
+        return rings
+    import shapely
+
+    owner = np.concatenate([np.full(len(r), k) for k, r in enumerate(rings)])
+    allxy = np.concatenate(rings)
+    tree = shapely.STRtree(shapely.points(allxy))
+    out = []
+    for k, r in enumerate(rings):
+        a, b = r, np.roll(r, -1, axis=0)
+        lo, hi = np.minimum(a, b) - tol, np.maximum(a, b) + tol
+        seg, pt = tree.query(shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]))
+        other = owner[pt] != k
+        seg, pt = seg[other], pt[other]
+        if not len(seg):
+            out.append(r)
+            continue
+        d = b[seg] - a[seg]
+        s = np.einsum("ij,ij->i", allxy[pt] - a[seg], d) / np.einsum("ij,ij->i", d, d)
+        foot = a[seg] + s[:, None] * d
+        length = np.hypot(d[:, 0], d[:, 1])
+        on = (np.hypot(*(allxy[pt] - foot).T) <= tol) & (s * length > tol) & ((1 - s) * length > tol)
+        seg, pt, s = seg[on], pt[on], s[on]
+        pieces, start = [], 0
+        for i in np.unique(seg):
+            sel = np.flatnonzero(seg == i)
+            sel = sel[np.argsort(s[sel])]
+            pieces.append(r[start:i + 1])
+            pieces.append(allxy[pt[sel]])
+            start = i + 1
+        pieces.append(r[start:])
+        out.append(np.concatenate(pieces))
+    return out
 
 
 def _direction_angle(curve, end):

@@ -50,7 +50,7 @@ def main(*, out=None, plot=True) -> dict:
     result = {"out": folder, "runs": {}}
     for label, options in RUNS:
         m = mesh(prcc, tau=0.5, **options)  # the paper's set-up: tau = 0.5, kappa = arcsin(1/(2 sqrt 2))
-        origin = np.flatnonzero(np.all(m.points[m.lopped] == 0.0, axis=1))
+        origin = np.flatnonzero(np.hypot(*m.points[m.lopped].T) < 1e-12)  # on every curve to rounding
         fig = {
             "n_points": m.n_points,
             "n_triangles": m.n_triangles,

@@ -333,3 +333,81 @@ def test_acute_corner_across_the_angle_wraparound_la_poly_vertex_99():
     acute = c.acute_corners()
     assert acute[0]
     assert not acute[1:].any()  # single curve ends are not corners
+
+
+# --------------------------------------------------------------------------- issue 13 inputs
+def _mesh_area(m):
+    p = m.points[m.triangles]
+    return 0.5 * float(np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
+
+
+@pytest.mark.parametrize("off, r", [(1.5e6, 0.01), (1.5e6, 0.001), (1e8, 0.001)])
+def test_far_from_origin_keeps_the_hole_a_hole(off, r):
+    """Survey coordinates: the loop orientations are shoelace sums, taken about the model
+    (on raw coordinates at 1.5e6 a 0.01 hole's area cancels and the hole was meshed instead)."""
+    import cad_cornerlop as cl
+
+    g = shapely.box(off, off, off + 2, off + 2).difference(shapely.Point(off + 1.3, off + 1.2).buffer(r, 8))
+    c = PRCC.from_shapely(g)
+    assert c.region_at([(off + 1.3, off + 1.2), (off + 0.5, off + 0.5)]).tolist() == [-1, 0]
+    m = cl.mesh(g, max_area=0.05)
+    assert _mesh_area(m) == pytest.approx(g.area, rel=1e-9)
+    assert m.points.min(0) == pytest.approx((off, off), abs=1e-6)
+
+
+def test_unit_square_at_1e8():
+    import cad_cornerlop as cl
+
+    m = cl.mesh(shapely.box(1e8, 1e8, 1e8 + 1, 1e8 + 1), max_area=0.1)
+    assert _mesh_area(m) == pytest.approx(1.0, rel=1e-9)
+
+
+PINCHED = {
+    "hole touches a side": shapely.Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(2, 0), (3, 1), (1, 1)]]),
+    "hole touches a corner": shapely.Polygon([(0, 0), (4, 0), (4, 4), (0, 4)], [[(0, 0), (2, 1), (1, 2)]]),
+    "two holes touch": shapely.Polygon([(0, 0), (4, 0), (4, 4), (0, 4)],
+                                       [[(1, 1), (2, 2), (1, 3)], [(2, 2), (3, 1), (3, 3)]]),
+}
+
+
+@pytest.mark.parametrize("name", PINCHED)
+def test_pinched_polygons_mesh(name):
+    """Shapely-valid polygons whose loops touch at one point: a zero input angle, meshed."""
+    import cad_cornerlop as cl
+
+    g = PINCHED[name]
+    assert g.is_valid
+    m = cl.mesh(g, max_area=0.1)
+    assert _mesh_area(m) == pytest.approx(g.area, rel=1e-12)
+    hole = np.array([h.representative_point().coords[0] for h in map(shapely.Polygon, g.interiors)])
+    assert (m.prcc.region_at(hole) == -1).all()
+    cen = m.points[m.triangles].mean(1)
+    assert shapely.contains_xy(g, cen[:, 0], cen[:, 1]).all()
+
+
+def test_vertices_closer_than_the_tolerance_merge():
+    """A polygon side with two vertices 1e-10 apart: the 1e-10 piece is merged away."""
+    import cad_cornerlop as cl
+
+    g = shapely.Polygon([(0, 0), (1, 0), (1 + 1e-10, 0), (2, 0), (2, 1), (0, 1)])
+    c = PRCC.from_shapely(g)
+    assert len(c.curves) == 5 and len(c.points) == 5
+    assert _mesh_area(cl.mesh(g, max_area=0.1)) == pytest.approx(2.0, rel=1e-9)
+
+
+def test_line_end_snapped_onto_an_arc_stays_on_the_arc():
+    """A line starting 1e-10 off an arc's end: the shared point is the arc's own end (the line
+    is rebuilt through it), so every mesh vertex on the arc is on the arc."""
+    import cad_cornerlop as cl
+
+    arc = CircleArc((0, 0), 1.0, 0, math.pi / 2)
+    loop = [arc, Line((1e-10, 1 + 1e-10), (-1, 1)), Line((-1, 1), (-1, 0)), Line((-1, 0), (1 - 1e-10, 0))]
+    for order in (loop, loop[1:] + loop[:1]):  # whichever curve comes first
+        c = PRCC.from_faces([[order]])
+        ends = c.points[c.ends[[k for k, cv in enumerate(c.curves) if isinstance(cv, CircleArc)][0]]]
+        np.testing.assert_array_equal(ends, np.asarray(arc.point(np.array([arc.t0, arc.t1]))))
+        m = cl.mesh(c, max_area=0.05)  # verify() (conftest) checks vertices on the arc to 1e-12
+        on_arc = m.edges[m.edge_curve == [k for k, cv in enumerate(c.curves) if isinstance(cv, CircleArc)][0]]
+        r = np.hypot(*m.points[np.unique(on_arc)].T)
+        assert np.abs(r - 1).max() < 1e-15
