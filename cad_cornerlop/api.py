@@ -58,6 +58,7 @@ def mesh(
     ball_arcs: bool = False,
     smooth: int = 0,
     coarsen: bool | int = False,
+    max_deflection: float | None = None,
     region_max_area: dict | None = None,
     max_edge: dict | None = None,
     boundaries: dict | None = None,
@@ -102,6 +103,9 @@ def mesh(
         Remove the Steiner points the finished mesh does not need (kappa, the area bounds
         and Lemma 6 still hold); an int is the number of passes (True: 3), with smoothing
         between them; see :class:`Options`.
+    max_deflection : float, optional
+        Chordal tolerance: the largest distance of a boundary edge from its curve; default
+        1e-3 of the model size (``math.inf``: none). See :class:`Options`.
     region_max_area : dict, optional
         Region id (face index) to its largest triangle area.
     max_edge : dict, optional
@@ -140,6 +144,7 @@ def mesh(
         ball_arcs=bool(ball_arcs),
         smooth=smooth,
         coarsen=coarsen,
+        max_deflection=max_deflection,
     )
     prcc, info = to_prcc(source)
     from .refine.driver import refine

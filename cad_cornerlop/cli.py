@@ -81,6 +81,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "same guarantees); PASSES with smoothing between them (default 3)")
     m.add_argument("--ball-arcs", action="store_true",
                    help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
+    m.add_argument("--max-deflection", type=_positive, metavar="D",
+                   help="largest distance of a boundary edge from its curve (default 1e-3 of the "
+                        "model size)")
     m.add_argument("--max-points", type=int, metavar="N", help="point cap")
     m.add_argument("--format", choices=("4.1", "2.2"), default=None, help="MSH version (default 4.1)")
     m.add_argument("--binary", action="store_true", help="binary MSH")
@@ -227,7 +230,8 @@ def _mesh_options(args):
     opts = dict(min_angle=args.min_angle, max_area=args.max_area, beta=args.beta, tau=args.tau,
                 lop_angle=args.lop_angle, ball_arcs=args.ball_arcs, smooth=args.smooth,
                 offcenter_angle=args.offcenter_angle, steiner=args.steiner,
-                coarsen=args.coarsen, max_points=args.max_points)
+                coarsen=args.coarsen, max_points=args.max_points,
+                max_deflection=args.max_deflection)
     if args.size is not None:
         h = float(args.size)
         opts["size"] = lambda x, y: h

@@ -13,6 +13,10 @@ import numpy as np
 PROVEN_MIN_ANGLE = math.degrees(math.asin(1.0 / (2.0 * math.sqrt(2.0))))
 
 
+#: Default chordal tolerance, relative to the model size (``Options.max_deflection``).
+DEFLECTION_REL = 1e-3
+
+
 @dataclass(frozen=True)
 class Options:
     """Parameters of Algorithm 1 (CORNERLOP) and of the size control on top of it.
@@ -75,6 +79,14 @@ class Options:
         boundary (pieces of at most 60 degrees, kept free of points like a curve; retired
         when the ball shrinks, their points staying). Fewer large angles next to small input
         angles, for some more points. Off by default (Algorithm 1 as analysed).
+    max_deflection : float or None
+        Chordal tolerance: the largest distance between a boundary edge and its curve (as OCC's
+        and gmsh's meshers have). ``None`` (the default) is :data:`DEFLECTION_REL` times the
+        model size (the diagonal of its bounding box), which keeps the area a curved face
+        loses to its chords well under 1%; ``math.inf`` leaves the curves to tau and the
+        quality rules alone. Enforced as a largest edge length on each curve piece, from the
+        piece's largest curvature k: ``2 sqrt(2 delta / k - delta**2)``, the chord of a circle
+        of radius 1/k whose sagitta is delta.
     coarsen : bool or int
         After refinement (before ``smooth``), remove the Steiner points the mesh does not need,
         then collapse pairs of free Steiner points joined by an edge into their midpoint. A
@@ -104,6 +116,7 @@ class Options:
     ball_arcs: bool = False
     smooth: int = 0
     coarsen: bool | int = False
+    max_deflection: float | None = None
 
     def __post_init__(self):
         from .errors import InputError
@@ -148,6 +161,10 @@ class Options:
         object.__setattr__(self, "coarsen", int(passes))
         if self.size is not None and not callable(self.size):
             raise InputError("size must be a callable size(x, y) -> h")
+        if self.max_deflection is not None and not (
+                isinstance(self.max_deflection, (int, float, np.floating, np.integer))
+                and not isinstance(self.max_deflection, bool) and self.max_deflection > 0):
+            raise InputError(f"max_deflection must be a positive length (or math.inf), got {self.max_deflection!r}")
         if self.max_points is not None and self.max_points < 3:
             raise InputError(f"max_points must be at least 3, got {self.max_points}")
 

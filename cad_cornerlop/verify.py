@@ -9,7 +9,11 @@
    lie on the true curve, and each such edge has an empty closed diametral disk (Lemma 6(1));
 4. every triangle with an angle below kappa has its three vertices within 2 d(p) of a lopped
    input point p (Lemma 6(2));
-5. regions agree with the curves' sides, and neighbours across a non-curve edge share a region.
+5. regions agree with the curves' sides, and neighbours across a non-curve edge share a region;
+6. for CAD input, each region's area (its triangles plus the exact segments between its boundary
+   edges and their curves) equals the CAD face's area by OCC to 1e-9: a check against the
+   model itself, which sees what the others cannot (a hole meshed as material because the
+   curve complex was already wrong).
 """
 
 from __future__ import annotations
@@ -182,6 +186,8 @@ def verify(mesh, *, raise_on_error=True) -> Report:
     rep.checked["below_kappa"] = len(below)
     # 5. regions
     _check_regions(mesh, rep)
+    # 6. the source: each region's area against the CAD model's own (OCC) face area
+    _check_cad_areas(mesh, rep)
     return _finish(rep, raise_on_error)
 
 
@@ -275,6 +281,72 @@ def _check_curves(mesh, tree, rep):
             rep.fail(f"curve vertices lie up to {off:.3g} off their curves (size {scale:.3g})")
         rep.checked["max_off_curve"] = off
     rep.checked["curve_edges"] = len(edges)
+
+
+#: Relative agreement of a region's area with its CAD face's (``_check_cad_areas``).
+CAD_AREA_RTOL = 1e-9
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
+
+
+def segment_areas(curve, ta, tb, a, b):
+    """``(k,)`` signed areas enclosed by the curve over ``[ta[i], tb[i]]`` followed by its chord
+    back from ``b[i]`` to ``a[i]`` (positive when counter-clockwise, i.e. when the curve bulges
+    to the right of the chord ``a -> b``): what a region left of the curve has beyond its
+    triangles. Closed form for conic arcs, 16-point Gauss-Legendre otherwise, taken about each
+    chord's midpoint so that nothing cancels."""
+    o = 0.5 * (a + b)
+    if hasattr(curve, "center") and hasattr(curve, "u"):  # c + u cos t + v sin t
+        pa, pb = curve.point(ta).reshape(-1, 2), curve.point(tb).reshape(-1, 2)
+        c = curve.center[None, :] - o
+        d = pb - pa
+        uv = curve.u[0] * curve.v[1] - curve.u[1] * curve.v[0]
+        sweep = 0.5 * (c[:, 0] * d[:, 1] - c[:, 1] * d[:, 0] + uv * (tb - ta))
+        qa, qb = pa - o, pb - o  # the chord's own sweep about o
+        return sweep - 0.5 * (qa[:, 0] * qb[:, 1] - qa[:, 1] * qb[:, 0])
+    h = 0.5 * (tb - ta)
+    t = (0.5 * (ta + tb))[:, None] + h[:, None] * _GL_NODES[None, :]
+    p = np.asarray(curve.point(t.ravel()), np.float64).reshape(len(ta), -1, 2) - o[:, None, :]
+    d = np.asarray(curve.tangent(t.ravel()), np.float64).reshape(len(ta), -1, 2)
+    sweep = 0.5 * h * ((p[..., 0] * d[..., 1] - p[..., 1] * d[..., 0]) * _GL_WEIGHTS).sum(1)
+    qa, qb = a - o, b - o
+    return sweep - 0.5 * (qa[:, 0] * qb[:, 1] - qa[:, 1] * qb[:, 0])
+
+
+def _check_cad_areas(mesh, rep):
+    areas = getattr(mesh.prcc, "cad_areas", None)
+    if areas is None or mesh.edge_param is None or not len(mesh.triangles):
+        return
+    pts, tri = mesh.points, mesh.triangles
+    o = 0.5 * (pts.min(axis=0) + pts.max(axis=0))
+    q = pts[tri] - o
+    ta = 0.5 * ((q[:, 1, 0] - q[:, 0, 0]) * (q[:, 2, 1] - q[:, 0, 1])
+                - (q[:, 1, 1] - q[:, 0, 1]) * (q[:, 2, 0] - q[:, 0, 0]))
+    got = np.bincount(mesh.regions, ta, minlength=len(areas))[:len(areas)]
+    left = np.asarray(mesh.prcc.left)[mesh.edge_curve]
+    right = np.asarray(mesh.prcc.right)[mesh.edge_curve]
+    perim = np.zeros(len(areas))
+    for c in np.unique(mesh.edge_curve):
+        crv = mesh.prcc.curves[c]
+        if type(crv).__name__ == "Line":
+            continue
+        sel = np.flatnonzero(mesh.edge_curve == c)
+        e = mesh.edges[sel]
+        seg = segment_areas(crv, mesh.edge_param[sel, 0], mesh.edge_param[sel, 1], pts[e[:, 0]], pts[e[:, 1]])
+        for side, sign in ((left[sel], 1.0), (right[sel], -1.0)):
+            ok = side >= 0
+            np.add.at(got, side[ok], sign * seg[ok])
+    for side in (left, right):
+        ok = side >= 0
+        ell = np.hypot(*(pts[mesh.edges[ok, 1]] - pts[mesh.edges[ok, 0]]).T)
+        np.add.at(perim, side[ok], ell)
+    slack = CAD_AREA_RTOL * np.abs(areas) + 4.0 * float(getattr(mesh.prcc, "tol", 0.0)) * perim
+    bad = np.flatnonzero(~(np.abs(got - areas) <= slack))
+    if len(bad):
+        r = int(bad[0])
+        rep.fail(f"region {r} covers an area of {got[r]:.12g} (its triangles and the segments "
+                 f"to its curves), but its CAD face has {areas[r]:.12g} by OCC")
+    rep.checked["cad_area_error"] = float(np.max(np.abs(got - areas) / np.maximum(np.abs(areas), 1e-300)))
 
 
 def _check_regions(mesh, rep):

@@ -22,6 +22,7 @@ temporary folder).
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -129,7 +130,8 @@ def main(*, max_areas=MAX_AREAS, out=None) -> dict:
     sketch, groups = quarter_plate()
     runs = []
     for i, a in enumerate(max_areas):
-        m = mesh(sketch, max_area=a, min_angle=30, boundaries=groups)
+        # h refined everywhere alike (no chordal tolerance: it would grade the coarse meshes)
+        m = mesh(sketch, max_area=a, min_angle=30, boundaries=groups, max_deflection=math.inf)
         path = folder / f"kirsch_{i}.msh"
         m.write(path)
         res = solve(path)

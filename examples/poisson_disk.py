@@ -14,6 +14,7 @@ Run ``python examples/poisson_disk.py``; the ``.msh`` files and a PNG go to ``$C
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -102,7 +103,9 @@ def main(max_areas=MAX_AREAS, *, out=None, order=1, plot=True) -> dict:
     fig = {k: [] for k in names}
     fig["png"] = None
     for k, area in enumerate(max_areas):
-        m = mesh(disk, max_area=area, boundaries={"circle": [0]})
+        # a convergence study refines h everywhere alike: the chordal tolerance (on by default,
+        # 1e-3 of the model size) would keep the coarse meshes' boundary finer than h
+        m = mesh(disk, max_area=area, boundaries={"circle": [0]}, max_deflection=math.inf)
         path = folder / f"disk_{k}.msh"
         m.write(path)
         sk, err = solve(path, order=order)

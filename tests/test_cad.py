@@ -503,3 +503,116 @@ def test_named_groups_refuse_empty_and_reused_selections():
     m = cl.mesh(s, boundaries={"left": s.reset().edges("<X").vals(), "right": s.reset().edges(">X").vals()})
     assert len(m.boundary_groups["left"]) == 1 and len(m.boundary_groups["right"]) == 1
     assert m.boundary_groups["left"][0] != m.boundary_groups["right"][0]
+
+
+# ---------------------------------------------------------------------------------------------
+# issue 13: the curve complex against the CAD model it came from
+
+
+def test_split_circle_halves_are_two_curves():
+    """Two arcs of one circle share both end vertices; merging them (projection onto the whole
+    circle) made a hole material. Each half is its own curve, with the plate on one side."""
+    s = cq.Sketch().rect(4, 2).push([(-0.5, 0), (0.5, 0)]).circle(0.5, mode="s")
+    prcc, info = from_cad(s)
+    arcs = [k for k, c in enumerate(prcc.curves) if type(c).__name__ == "CircleArc"]
+    assert len(arcs) == 3  # one full circle, one circle split in two at the tangency
+    mids = np.array([prcc.curves[k].point(0.5 * (prcc.curves[k].t0 + prcc.curves[k].t1)) for k in arcs])
+    assert len(np.unique(np.round(mids, 9), axis=0)) == 3
+    assert _region_areas(prcc)[0] == pytest.approx(occ._area(info.faces[0]), rel=1e-12)
+    assert info.checks[0].occ_area == pytest.approx(8 - 2 * math.pi * 0.25, rel=1e-12)
+
+
+def test_wire_with_several_loops_keeps_its_holes():
+    """Sketch.fillet on a face with a hole returns one wire holding both loops; the explorer
+    that follows connectivity dropped the hole."""
+    s = cq.Sketch().rect(2, 2).circle(0.3, mode="s").edges("%LINE").vertices().fillet(0.2)
+    prcc, info = from_cad(s)
+    hole = [c for c in prcc.curves if type(c).__name__ == "CircleArc" and abs(c.radius - 0.3) < 1e-12]
+    assert len(hole) == 1
+    assert _region_areas(prcc)[0] == pytest.approx(4 - (4 - math.pi) * 0.04 - math.pi * 0.09, rel=1e-12)
+    m = cl.mesh(s, max_area=0.05)
+    assert prcc.region_at([(0.0, 0.0)])[0] == -1
+    cen = m.points[m.triangles].mean(1)
+    assert np.all(np.hypot(*cen.T) > 0.3 - 0.01)  # no triangle in the hole (chords aside)
+
+
+def test_cross_check_refuses_a_complex_that_disagrees_with_occ():
+    """check_against_occ is the guard for a mistake made before the mesh: a curve put on the
+    wrong side (here by hand) or lost is a CADError naming the face, never a mesh."""
+    s = cq.Sketch().rect(2, 2).circle(0.3, mode="s")
+    prcc, info = from_cad(s)
+    o = np.zeros(2)
+    occ.check_against_occ(prcc.curves, prcc.left, prcc.right, info.faces, o, 0.0)  # as built: fine
+    k = next(k for k, c in enumerate(prcc.curves) if type(c).__name__ == "CircleArc")
+    left, right = prcc.left.copy(), prcc.right.copy()
+    left[k], right[k] = right[k], left[k]  # the hole as material
+    with pytest.raises(CADError, match="face 0: the curves read from it enclose an area"):
+        occ.check_against_occ(prcc.curves, left, right, info.faces, o, 0.0)
+    keep = np.arange(len(prcc.curves)) != k  # the hole lost
+    with pytest.raises(CADError, match="face 0"):
+        occ.check_against_occ([c for c, kk in zip(prcc.curves, keep) if kk], prcc.left[keep],
+                              prcc.right[keep], info.faces, o, 0.0)
+
+
+def test_verify_checks_region_areas_against_occ():
+    """Mesh.verify() compares each region (triangles plus the exact segments to its curves)
+    with its OCC face; the control with the two faces' areas swapped must fail."""
+    plate = cq.Sketch().rect(4, 4).circle(1, mode="s")
+    disk = cq.Sketch().circle(1)
+    m = cl.mesh([plate, disk], max_area=0.1)
+    rep = m.verify()
+    assert rep.checked["cad_area_error"] < 1e-12
+    np.testing.assert_allclose(m.prcc.cad_areas, [16 - math.pi, math.pi], rtol=1e-12)
+    m.prcc.cad_areas = m.prcc.cad_areas[::-1].copy()
+    bad = m.verify(raise_on_error=False)
+    assert not bad.ok and any("CAD face" in p for p in bad.problems)
+
+
+def test_hole_touching_the_outer_edge_at_a_point():
+    """OCC accepts a triangular hole whose corner touches the outer wire's edge without
+    splitting it; the complex splits the edge at the touching vertex (a zero angle)."""
+    outer = cq.Wire.makePolygon([(0, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0)], close=True)
+    hole = cq.Wire.makePolygon([(1, 0, 0), (1.5, 0.8, 0), (0.5, 0.8, 0)], close=True)
+    face = cq.Face.makeFromWires(outer, [hole])
+    prcc, info = from_cad(face)
+    assert len(prcc.curves) == 8  # the bottom side in two
+    touch = np.flatnonzero(np.all(np.abs(prcc.points - (1, 0)) < 1e-15, axis=1))
+    assert len(touch) == 1 and np.sum(prcc.ends == touch[0]) == 4
+    m = cl.mesh(face, max_area=0.05)
+    assert m.verify().checked["cad_area_error"] < 1e-12
+
+
+def test_default_deflection_keeps_area_loss_under_one_percent():
+    """The default chordal tolerance (1e-3 of the model size): a disk loses < 1% of its area
+    (tau alone: 3.3%); an explicit max_deflection bounds every boundary edge's sagitta."""
+    disk = cq.Sketch().circle(1.0)
+    loss = lambda m: 1 - _tri_area(m) / math.pi  # noqa: E731
+    assert 0 < loss(cl.mesh(disk)) < 0.01
+    assert loss(cl.mesh(disk, max_deflection=math.inf)) > 0.02
+    m = cl.mesh(disk, max_deflection=1e-4)
+    e = m.points[m.edges]
+    chord = np.hypot(*(e[:, 1] - e[:, 0]).T)
+    sagitta = 1 - np.sqrt(1 - (chord / 2) ** 2)
+    assert sagitta.max() <= 1e-4 * (1 + 1e-9) and sagitta.max() > 0.25e-4
+    with pytest.raises(ValueError, match="max_deflection"):
+        cl.mesh(disk, max_deflection=-1)
+    with pytest.raises(ValueError, match="max_deflection"):
+        cl.mesh(disk, max_deflection="0.1")
+
+
+def _tri_area(m):
+    p = m.points[m.triangles]
+    return 0.5 * float(np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
+
+
+def test_edge_ids_of_many_holes_by_hashing():
+    """Named groups on a plate with 400 holes: every hole edge found once (IsSame by hashing),
+    and the control, the outer edges, gives the other ids."""
+    s = cq.Sketch().rect(30, 30).rarray(1.4, 1.4, 20, 20).circle(0.3, mode="s")
+    prcc, info = from_cad(s)
+    holes = info.edge_ids(s.reset().edges("%CIRCLE").vals())
+    sides = info.edge_ids(s.reset().edges("%LINE").vals())
+    assert len(holes) == 400 and len(sides) == 4 and not set(holes) & set(sides)
+    radius = {int(prcc.source[k]): c.radius for k, c in enumerate(prcc.curves) if hasattr(c, "radius")}
+    assert set(holes) == set(radius) and set(radius.values()) == {0.3}

@@ -18,6 +18,7 @@ The pipeline, called by :func:`cad_cornerlop.cad.from_cad`:
    OCC's own (``GProp``), so that a complex that lost or misplaced an edge is refused.
 """
 
+import math
 import os
 from typing import NamedTuple
 
@@ -32,7 +33,7 @@ from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVerte
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
-from OCP.BRepTools import BRepTools
+from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
 from OCP.GeomAbs import (
     GeomAbs_BezierCurve,
     GeomAbs_BSplineCurve,
@@ -303,7 +304,8 @@ def check_coplanar(faces, frame, tol):
     for k, f in enumerate(faces):
         o, _, nk = _plane_of(f, k)
         if np.linalg.norm(np.cross(n, nk)) > 1e-9 or abs(np.dot(o - origin, n)) > tol:
-            raise CADError(f"face {k} is not in the sketch plane (origin {tuple(origin)}, normal {tuple(n)}): all faces must be coplanar")
+            raise CADError(f"face {k} is not in the sketch plane (origin {_fmt(origin)}, normal {_fmt(n)}): "
+                           "all faces must be coplanar")
         for e in subshapes(f, TopAbs_EDGE):
             for v in (BRep_Tool.Pnt_s(x) for x in _vertices(e)):
                 d = abs(np.dot(_xyz(v) - origin, n))
@@ -505,7 +507,8 @@ class Complex(NamedTuple):
     ends: np.ndarray  # (nc, 2) int64 point of each curve's P(t0), P(t1)
     left: np.ndarray  # (nc,) int64 face on the left (increasing parameter), -1 none
     right: np.ndarray  # (nc,) int64 face on the right, -1 none
-    edges: list  # representative TopoDS edge of each curve (source id = curve index)
+    source: np.ndarray  # (nc,) int64 the edge (index into edges) each curve lies on
+    edges: list  # representative TopoDS edge of each source id
     alias: list  # (TopoDS_Edge, id) for every OCC edge met
     gap: float  # largest distance between a curve's end and its point (within vertex tolerance)
 
@@ -584,47 +587,168 @@ def face_curves(faces, frame, size):
                                    f"{('left', 'right')[s_]} of edge {u} (near "
                                    f"{_fmt(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
                 side[u, s_] = fi
-    # points: one per vertex cluster, on a curve end that cannot move
-    used = sorted({c for k in uniq for c in vend[k]}, key=lambda c: min(
-        i for i, k in enumerate(uniq) if c in vend[k]))
-    index = {c: i for i, c in enumerate(used)}
-    pts = np.empty((len(used), 2))
-    fixed = np.zeros(len(used), bool)
-    for k in uniq:
-        crv = curves[k]
+    # curves in the order the faces' wires run (points in the order the curves' ends come), as
+    # loops are usually traced: the refinement's order, hence the mesh, is that of a sketch
+    # drawn edge after edge; edges no wire explorer reaches (a wire of several loops) last
+    corder = _wire_order(faces, emap, rep, uniq)
+    used, index = [], {}
+    for k in corder:
+        for c in vend[k]:
+            if c not in index:
+                index[c] = len(used)
+                used.append(c)
+    members = [[] for _ in used]
+    for k in corder:
         for end, c in enumerate(vend[k]):
-            i = index[c]
-            if fixed[i]:
-                continue
-            if isinstance(crv, Line):
-                pts[i] = vxy[c]
-            else:
-                pts[i] = crv.point(crv.t1 if end else crv.t0)
-                fixed[i] = True
-    out_curves, ends, gap = [], np.empty((len(uniq), 2), np.int64), 0.0
-    for j, k in enumerate(uniq):
+            members[index[c]].append((k, end))
+    pts = vxy[used].copy()
+    for i, mem in enumerate(members):
+        pts[i] = _place_point(pts[i], mem, curves)
+    out_curves, ends, gap = [], np.empty((len(corder), 2), np.int64), 0.0
+    for j, k in enumerate(corder):
         crv = curves[k]
         a, b = index[vend[k][0]], index[vend[k][1]]
         ends[j] = a, b
-        if isinstance(crv, Line):
-            crv = Line(pts[a], pts[b])
-        else:
-            for end, i in ((0, a), (1, b)):
-                g = float(np.hypot(*(crv.point(crv.t1 if end else crv.t0) - pts[i])))
-                allowed = ctol[vend[k][end]]
-                if not g <= allowed:
-                    raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
-                                   f"{g:.3g} from its vertex at {_fmt(pts[i])}, beyond the vertex "
-                                   f"tolerance {allowed:.3g}: the face is not closed")
-                gap = max(gap, g)
-        out_curves.append(crv)
+        for end, i in ((0, a), (1, b)):
+            g = float(np.hypot(*(crv.point(crv.t1 if end else crv.t0) - pts[i])))
+            allowed = ctol[vend[k][end]]
+            if not g <= allowed:
+                raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
+                               f"{g:.3g} from its vertex at {_fmt(pts[i])}, beyond the vertex "
+                               f"tolerance {allowed:.3g}: the face is not closed")
+            gap = max(gap, g)  # a line is moved by as much, the others stay that far off
+        out_curves.append(Line(pts[a], pts[b]) if isinstance(crv, Line) else crv)
+    ptol = np.array([ctol[c] for c in used])
+    out_curves, ends, piece_of, g2 = _split_at_points(pts, ptol, out_curves, ends)
     alias = [(raw[k], uid[rep[k]]) for k in keep]
-    return Complex(pts, out_curves, ends, side[:, 0].copy(), side[:, 1].copy(),
-                   [raw[k] for k in uniq], alias, gap)
+    src = np.array([uid[k] for k in corder], np.int64)[piece_of]
+    return Complex(pts, out_curves, ends, side[src, 0].copy(), side[src, 1].copy(),
+                   src, [raw[k] for k in uniq], alias, max(gap, g2))
+
+
+def _wire_order(faces, emap, rep, uniq):
+    """The unique edges (their representatives in ``uniq``) in the order ``BRepTools_WireExplorer``
+    meets them, face by face, outer wire first; those it does not reach after, in map order."""
+    order, seen = [], set()
+    for f in faces:
+        outer = BRepTools.OuterWire_s(f)
+        for w in [outer] + [w for w in subshapes(f, TopAbs_WIRE) if not w.IsSame(outer)]:
+            exp = BRepTools_WireExplorer(w, f)
+            while exp.More():
+                k = rep.get(emap.FindIndex(exp.Current()) - 1)
+                exp.Next()
+                if k is not None and k not in seen:
+                    seen.add(k)
+                    order.append(k)
+    return order + [k for k in uniq if k not in seen]
+
+
+def _split_at_points(pts, ptol, curves, ends):
+    """Curves cut wherever a point lies on them away from their ends (within the point's vertex
+    tolerance): OCC accepts a face whose hole touches its outer wire at one point without
+    splitting the outer edge there, but in a curve complex curves meet only at their ends.
+    Returns ``(curves, ends, piece_of (nc',), gap)``: ``piece_of`` the input curve of each piece,
+    ``gap`` how far a point is from the curve it cuts (lines go through it exactly)."""
+    import shapely
+
+    from .._prcc_validate import closest_to_point
+
+    boxes = [(*np.minimum(pts[a], pts[b]), *np.maximum(pts[a], pts[b])) if isinstance(c, Line)
+             else c.bbox() for c, (a, b) in zip(curves, ends)]
+    box = np.array(boxes, np.float64)
+    pad = float(ptol.max(initial=0.0))
+    tree = shapely.STRtree(shapely.points(pts))
+    ci, pi = tree.query(shapely.box(box[:, 0] - pad, box[:, 1] - pad, box[:, 2] + pad, box[:, 3] + pad))
+    cuts, gap = {}, 0.0
+    for c, p in zip(ci.tolist(), pi.tolist()):
+        crv = curves[c]
+        if p in ends[c]:
+            continue
+        if isinstance(crv, Line):
+            a, b = pts[ends[c, 0]], pts[ends[c, 1]]
+            d = b - a
+            t = float(np.clip((pts[p] - a) @ d / (d @ d), 0.0, 1.0))
+            dist = float(np.hypot(*(a + t * d - pts[p])))
+            t = crv.t0 + t * (crv.t1 - crv.t0)
+        else:
+            dist, t = closest_to_point(crv, crv.t0, crv.t1, pts[p])
+        span = crv.t1 - crv.t0
+        if dist <= ptol[p] and crv.t0 + 1e-9 * span < t < crv.t1 - 1e-9 * span:
+            cuts.setdefault(c, []).append((t, p))
+            if not isinstance(crv, Line):
+                gap = max(gap, dist)
+    if not cuts:
+        return curves, ends, np.arange(len(curves)), 0.0
+    out, oends, piece_of = [], [], []
+    for c, crv in enumerate(curves):
+        ts = sorted(cuts.get(c, []))
+        par = [crv.t0] + [t for t, _ in ts] + [crv.t1]
+        ids = [int(ends[c, 0])] + [p for _, p in ts] + [int(ends[c, 1])]
+        for k in range(len(par) - 1):
+            a, b = ids[k], ids[k + 1]
+            out.append(Line(pts[a], pts[b]) if isinstance(crv, Line) else
+                       (crv if len(par) == 2 else crv.sub(par[k], par[k + 1])))
+            oends.append((a, b))
+            piece_of.append(c)
+    return out, np.array(oends, np.int64), np.array(piece_of, np.int64), gap
 
 
 def _fmt(p):
-    return f"({float(p[0]):.6g}, {float(p[1]):.6g})"
+    """A point or vector as plain numbers, ``(1, 2.5)`` (never ``np.float64(...)``)."""
+    return "(" + ", ".join(f"{float(x):.6g}" for x in p) + ")"
+
+
+def _place_point(v, members, curves):
+    """The point of a vertex where the curves ``members`` (``(k, end)``) end: OCC's vertex ``v``
+    or one of the curve ends, whichever lies nearest to all of the curves (measured to the
+    curves, not to their ends: a line as the straight line through its OCC ends). Each arc,
+    ellipse or spline has its end parameter moved to the foot of the point on it (``curves`` is
+    updated), so the point is on every curve that it can be on; lines are rebuilt through it
+    afterwards. Where the vertex and the ends agree to rounding (almost always) the first curve
+    end that cannot move (else the vertex) is taken as it is."""
+    ends = np.array([curves[k].point(curves[k].t1 if e else curves[k].t0) for k, e in members])
+    scale = float(np.abs(ends).max()) + float(np.abs(v).max()) + 1e-300
+    spread = max(float(np.abs(ends - v).max()), float(np.abs(ends - ends[0]).max()))
+    rigid = [j for j, (k, _) in enumerate(members) if not isinstance(curves[k], Line)]
+    if spread <= 8 * np.finfo(float).eps * scale:
+        return ends[rigid[0]] if rigid else v
+    best = None
+    for p in (v, *ends):
+        feet = [_foot(curves[k], e, p) for k, e in members]
+        cost = max(d for d, _ in feet)
+        if best is None or cost < best[0]:
+            best = (cost, p, feet)
+    _, p, feet = best
+    for j in rigid:
+        (k, e), t = members[j], feet[j][1]
+        crv = curves[k]
+        if t != (crv.t1 if e else crv.t0):
+            curves[k] = crv.sub(crv.t0, t) if e else crv.sub(t, crv.t1)
+    return p
+
+
+def _foot(curve, end, p):
+    """``(distance, t)``: the parameter near the curve's ``end`` (0: t0, 1: t1) nearest ``p``."""
+    from .._prcc_validate import closest_to_point
+
+    t_end = curve.t1 if end else curve.t0
+    span = curve.t1 - curve.t0
+    if isinstance(curve, Line):  # the distance to the straight line; lines are rebuilt, not moved
+        a, b = curve.start, curve.end
+        d = b - a
+        return abs(float(d[0] * (p[1] - a[1]) - d[1] * (p[0] - a[0]))) / float(np.hypot(*d)), t_end
+    if isinstance(curve, CircleArc):  # P = c + u cos t + v sin t, |u| = |v| = r, u perpendicular to v
+        q = p - curve.center
+        t = math.atan2(q @ curve.v, q @ curve.u)
+        t = t_end + math.remainder(t - t_end, 2 * math.pi)
+    else:
+        lo, hi = (t_end - 0.01 * span, t_end) if end else (t_end, t_end + 0.01 * span)
+        if isinstance(curve, Nurbs):  # not past the knot domain
+            lo, hi = max(lo, curve.knots[curve.degree]), min(hi, curve.knots[-curve.degree - 1])
+        t = closest_to_point(curve, lo, hi, p)[1]
+    if not (curve.t0 < t if end else t < curve.t1):  # the piece would vanish: keep the end
+        t = t_end
+    return float(np.hypot(*(curve.point(t) - p))), float(t)
 
 
 def _vertex_clusters(vmap, fr, floor):

@@ -15,7 +15,8 @@ from scipy.spatial import cKDTree
 from ..engine.delaunay import build
 from ..errors import RefinementError
 from ..mesh import Mesh
-from ..options import Options, default_max_points
+from ..curves import ARC as _ARC, LINE as _LINE
+from ..options import DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
 from ._smooth import candidates, repair_all, smooth_sweep
@@ -60,12 +61,42 @@ def _areas_and_perimeter(pk, n_reg):
     return np.abs(area), float(np.hypot(*(b - a).T).sum())
 
 
-def _curve_max_len2(pk, parent, opts: Options) -> np.ndarray:
+def _curve_max_len2(pk, parent, opts: Options, pieces=(), size=1.0) -> np.ndarray:
     ml = np.asarray(pk.max_length, float).copy() if getattr(pk, "max_length", None) is not None \
         else np.full(len(pk.t0), np.inf)
     for c, h in opts.max_edge.items():
         ml[parent == int(c)] = np.minimum(ml[parent == int(c)], h)
+    delta = DEFLECTION_REL * size if opts.max_deflection is None else float(opts.max_deflection)
+    if len(pieces) and math.isfinite(delta):
+        ml = np.minimum(ml, deflection_length(pieces, delta))
     return ml * ml
+
+
+def deflection_length(curves, delta, samples=64):
+    """``(nc,)`` the longest chord of each curve that keeps within ``delta`` of it: the chord of
+    a circle of radius 1/k whose sagitta is ``delta``, k the curve's largest curvature (exact for
+    circular arcs; for other curves the turning of the tangent over ``samples`` equal parameter
+    steps divided by their chord, the largest of these, times 1.25 for what falls between the
+    samples). Lines: inf."""
+    out = np.full(len(curves), np.inf)
+    for c, crv in enumerate(curves):
+        kind = getattr(crv, "kind", -1)
+        if kind == _LINE:
+            continue
+        if kind == _ARC:
+            k = 1.0 / crv.radius
+        else:
+            t = np.linspace(crv.t0, crv.t1, samples + 1)
+            d = np.asarray(crv.tangent(t), np.float64).reshape(-1, 2)
+            p = np.asarray(crv.point(t), np.float64).reshape(-1, 2)
+            turn = np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))))
+            step = np.hypot(*np.diff(p, axis=0).T)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                k = 1.25 * float(np.nanmax(np.where(step > 0, turn / step, 0.0)))
+        r = 1.0 / k if k > 0 else np.inf
+        if np.isfinite(r):
+            out[c] = 2.0 * math.sqrt(max(2.0 * r * delta - delta * delta, 0.0)) if delta < r else 2.0 * r
+    return out
 
 
 def _rounds(st, status, opts, regmax, margin, work, progress, est, drops):
@@ -309,7 +340,8 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.EXP0] = math.frexp(diag2)[1] - 120
     par[S.TINY2] = diag2 * 2.0 ** -80
 
-    curves = (pk.kind, pk.off, pk.data, pk.left, pk.right, _curve_max_len2(pk, parent, opts))
+    curves = (pk.kind, pk.off, pk.data, pk.left, pk.right,
+              _curve_max_len2(pk, parent, opts, pr.curves, prcc.size))
     arcs = None
     if opts.ball_arcs and acute.any():
         curves, arcs = _with_arc_records(curves, acute, deg)
