@@ -319,6 +319,8 @@ def _vertices(edge):
 
 def check_overlap(faces, rel_tol):
     """Raise :class:`CADError` naming two faces whose common area exceeds ``rel_tol`` times the larger."""
+    if len(faces) < 2:
+        return
     boxes = [_bbox(f) for f in faces]
     areas = [_area(f) for f in faces]
     for i in range(len(faces)):
@@ -878,11 +880,12 @@ class FaceCheck(NamedTuple):
 
 
 def face_measures(face):
-    """``(area, boundary length)`` of an OCC face: the area by ``GProp`` (adaptive, relative error
-    1e-12), the length by ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held
+    """``(area, boundary length)`` of an OCC face: the area by ``GProp`` (its default Gauss
+    points: 1e-13 from the adaptive 1e-12 result on a plate with 6,400 holes, at 1/7 of its
+    time), the length by ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held
     twice, a slit, counts twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse)."""
     props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props, 1e-12)
+    BRepGProp.SurfaceProperties_s(face, props)
     total = 0.0
     ex = TopExp_Explorer(face, TopAbs_EDGE)
     while ex.More():
