@@ -11,7 +11,7 @@
    input point p (Lemma 6(2));
 5. regions agree with the curves' sides, and neighbours across a non-curve edge share a region;
 6. for CAD input, each region's area (its triangles plus the exact segments between its boundary
-   edges and their curves) equals the CAD face's area by OCC to 1e-9: a check against the
+   edges and their curves) equals the CAD face's area by OCC to 2e-9: a check against the
    model itself, which sees what the others cannot (a hole meshed as material because the
    curve complex was already wrong).
 """
@@ -283,8 +283,9 @@ def _check_curves(mesh, tree, rep):
     rep.checked["curve_edges"] = len(edges)
 
 
-#: Relative agreement of a region's area with its CAD face's (``_check_cad_areas``).
-CAD_AREA_RTOL = 1e-9
+#: Relative agreement of a region's area with its CAD face's (``_check_cad_areas``): twice the
+#: 1e-9 within which ``from_cad`` found the curves' exact area and OCC's to agree.
+CAD_AREA_RTOL = 2e-9
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
 

@@ -879,13 +879,17 @@ class FaceCheck(NamedTuple):
     length: float
 
 
-def face_measures(face):
-    """``(area, boundary length)`` of an OCC face: the area by ``GProp`` (its default Gauss
-    points: 1e-13 from the adaptive 1e-12 result on a plate with 6,400 holes, at 1/7 of its
-    time), the length by ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held
-    twice, a slit, counts twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse)."""
+def face_measures(face, adaptive=True):
+    """``(area, boundary length)`` of an OCC face: the area by ``GProp`` (``adaptive``: to a
+    relative error of 1e-12; else its default Gauss points, 1e-13 from that on a plate of 6,400
+    circular holes at 1/7 of the time, but 2e-6 off on rational splines), the length by
+    ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held twice, a slit, counts
+    twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse)."""
     props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
+    if adaptive:
+        BRepGProp.SurfaceProperties_s(face, props, 1e-12)
+    else:
+        BRepGProp.SurfaceProperties_s(face, props)
     total = 0.0
     ex = TopExp_Explorer(face, TopAbs_EDGE)
     while ex.More():
@@ -919,9 +923,12 @@ def check_against_occ(curves, left, right, faces, origin, gap):
     area, length = region_measures(curves, left, right, len(faces), origin)
     out = []
     for fi, f in enumerate(faces):
-        occ_area, occ_len = face_measures(f)
-        out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))
+        occ_area, occ_len = face_measures(f, adaptive=False)
         slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
+        if not abs(area[fi] - occ_area) <= slack:  # OCC's quick figure may be the one that is off
+            occ_area, occ_len = face_measures(f, adaptive=True)
+            slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
+        out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))
         if not abs(area[fi] - occ_area) <= slack:
             raise CADError(
                 f"face {fi}: the curves read from it enclose an area of {area[fi]:.10g}, but OCC "
