@@ -78,6 +78,16 @@ def _find_span(data, ko, n, p, t):
 
 
 @njit(cache=True)
+def _find_span_left(data, ko, n, p, t):
+    """Knot span ``k`` in [p, n-1] with knots[k] < t <= knots[k+1]: the span a parameter at a
+    knot ends (``_find_span`` gives the one it starts), for left-sided limits."""
+    k = _find_span(data, ko, n, p, t)
+    while k > p and t <= data[ko + k]:
+        k -= 1
+    return k
+
+
+@njit(cache=True)
 def _nurbs_work(data, o):
     """Scratch buffer for ``_eval_nurbs``: 3 (p+1) homogeneous coordinates."""
     return np.empty(3 * (int(data[o]) + 1))
@@ -87,21 +97,30 @@ def _nurbs_work(data, o):
 def _eval_nurbs(data, o, t, work):
     """De Boor on homogeneous coordinates (w x, w y, w): point and derivative at ``t``.
 
+    At a knot this is the span the knot starts (the right-sided derivative); see
+    ``_eval_nurbs_span`` for the evaluation itself.
+    """
+    p = int(data[o])
+    n = int(data[o + 1])
+    ko = o + 3
+    if t < data[ko + p]:
+        t = data[ko + p]
+    elif t > data[ko + n]:
+        t = data[ko + n]
+    return _eval_nurbs_span(data, o, t, _find_span(data, ko, n, p, t), work)
+
+
+@njit(cache=True)
+def _eval_nurbs_span(data, o, t, k, work):
+    """Point and derivative at ``t`` of the polynomial piece of knot span ``k``.
+
     The derivative of the homogeneous curve A(t) comes from the last-but-one de Boor level,
     A'(t) = p (d_k - d_{k-1}) / (u_{k+1} - u_k); then P' = (A'_xy - P A'_w) / A_w.
     """
     p = int(data[o])
-    n = int(data[o + 1])
     nk = int(data[o + 2])
     ko = o + 3
     pb = ko + nk
-    lo = data[ko + p]
-    hi = data[ko + n]
-    if t < lo:
-        t = lo
-    elif t > hi:
-        t = hi
-    k = _find_span(data, ko, n, p, t)
     for j in range(p + 1):
         i = pb + 3 * (k - p + j)
         w = data[i + 2]
@@ -162,6 +181,25 @@ def curve_tangent(kind, data, o, t):
     """The derivative dP/dt (dx, dy) of packed curve ``(kind, data[o:])`` at ``t``."""
     if kind == NURBS:
         _, _, dx, dy = _eval_nurbs(data, o, t, _nurbs_work(data, o))
+    else:
+        _, _, dx, dy = _eval_conic(kind, data, o, t)
+    return dx, dy
+
+
+@njit(cache=True)
+def curve_tangent_left(kind, data, o, t):
+    """The left-sided derivative dP/dt (t -> t^-) of a packed curve: at a knot of a NURBS, the
+    derivative of the span that ends there (``curve_tangent`` takes the span that starts there)."""
+    if kind == NURBS:
+        p = int(data[o])
+        n = int(data[o + 1])
+        ko = o + 3
+        if t < data[ko + p]:
+            t = data[ko + p]
+        elif t > data[ko + n]:
+            t = data[ko + n]
+        k = _find_span_left(data, ko, n, p, t)
+        _, _, dx, dy = _eval_nurbs_span(data, o, t, k, _nurbs_work(data, o))
     else:
         _, _, dx, dy = _eval_conic(kind, data, o, t)
     return dx, dy

@@ -62,7 +62,11 @@ class Curve:
         raise NotImplementedError
 
     def tangent(self, t):
-        """Derivative dP/dt at ``t``: scalar -> (2,), array (k,) -> (k, 2)."""
+        """Derivative dP/dt at ``t``: scalar -> (2,), array (k,) -> (k, 2).
+
+        One-sided where the derivative jumps (a knot): the curve's own limit at its ends
+        (from the left at ``t1``, from the right at ``t0``), the right-sided one inside.
+        """
         raise NotImplementedError
 
     def total_variation(self, ta=None, tb=None):
@@ -105,6 +109,30 @@ class Curve:
     def end(self):
         """(2,) point at t1."""
         return self.point(self.t1)
+
+    def end_tangents(self):
+        """``(2, 2) float64``: the unit tangent directions (of increasing t) at the ends, the
+        curve's own one-sided limits: row 0 as t -> t0 from above, row 1 as t -> t1 from below.
+
+        Where the derivative vanishes (a repeated end pole) the direction is the limit of
+        P'/|P'| there; this generic version takes the chord to nearer and nearer points.
+        """
+        d = np.asarray(self.tangent(np.array([self.t0, self.t1])), dtype=np.float64).reshape(2, 2)
+        out = np.empty((2, 2))
+        scale = np.abs(np.array([self.start, self.end])).max() + 1.0
+        for end in (0, 1):
+            t = self.t1 if end else self.t0
+            h = self.t1 - self.t0
+            v = d[end]
+            while not np.hypot(*v) > 1e-13 * scale / h and h > 1e-12 * (self.t1 - self.t0):
+                h *= 1e-3  # vanishing derivative: the chord to a nearby point
+                v = (self.point(t) - self.point(t - h)) / h if end else (self.point(t + h) - self.point(t)) / h
+            n = float(np.hypot(*v))
+            if not n > 0.0:
+                raise GeometryError(f"{self!r}: no tangent direction at t={t!r} (the curve stays at a point)",
+                                    location=self.point(t))
+            out[end] = v / n
+        return out
 
     def chord(self):
         """``|end - start|``."""
@@ -223,7 +251,12 @@ class PackedCurve(Curve):
 
     def tangent(self, t):
         t = np.asarray(t, dtype=np.float64)
-        return _shape_out(t, _eval.curve_points(self.kind, self._record, 0, t.reshape(-1), True))
+        flat = t.reshape(-1)
+        d = _eval.curve_points(self.kind, self._record, 0, flat, True)
+        at_end = flat == self.t1
+        if at_end.any():  # the curve's own (left-sided) limit at t1, e.g. at a C0 knot
+            d[at_end] = _eval.curve_tangent_left(self.kind, self._record, 0, self.t1)
+        return _shape_out(t, d)
 
     def split_param(self, ta, tb, mode="bisector", z=None):
         ta, tb = self._bracket(ta, tb)
