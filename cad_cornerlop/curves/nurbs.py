@@ -6,12 +6,13 @@ total-variation bound comes from the control vectors of the hodograph (``_tv``).
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import GeometryError, InputError
 from . import _eval
-from ._tv import nurbs_tv_bound
+from ._tv import nurbs_end_tangent, nurbs_tv_bound
 from .base import PackedCurve, as_param, bisect_presplit, check_tau
 
 _MARGIN = 1e-12  # relative rounding margin on the total-variation bound
+_TURN = 1e-9  # one-sided tangents at a knot further apart than this (rad): a corner knot
 
 
 def _validate(poles, knots, degree, weights):
@@ -100,9 +101,36 @@ class Nurbs(PackedCurve):
         inner, counts = np.unique(self.knots[p + 1 : n], return_counts=True)
         return inner[counts >= p]
 
+    def corner_knots(self):
+        """Interior knots where the tangent direction may jump: the C0 knots, and the knots of
+        lower multiplicity where the derivative vanishes and the one-sided directions differ
+        (a repeated pole: the curve is C1 as a function of t, not as a curve)."""
+        n, p = self.poles.shape[0], self.degree
+        inner, counts = np.unique(self.knots[p + 1 : n], return_counts=True)
+        out = [u for u, m in zip(inner, counts) if m >= p or self._turns_at(u)]
+        return np.array(out, dtype=np.float64)
+
+    def _turns_at(self, u):
+        a = nurbs_end_tangent(self._record, 0, u, True)
+        b = nurbs_end_tangent(self._record, 0, u, False)
+        turn = np.arctan2(abs(a[0] * b[1] - a[1] * b[0]), a[0] * b[0] + a[1] * b[1])
+        return not turn <= _TURN  # nan (a span that is a point) counts as a turn
+
+    def end_tangents(self):
+        """The one-sided unit tangents at t0 and t1 from the hodograph's control vectors (a
+        vanishing derivative's root divided out): see ``_tv.nurbs_end_tangent``."""
+        out = np.array([nurbs_end_tangent(self._record, 0, self.t0, False),
+                        nurbs_end_tangent(self._record, 0, self.t1, True)])
+        if not np.isfinite(out).all():
+            end = int(not np.isfinite(out[0]).all())
+            t = self.t1 if end else self.t0
+            raise GeometryError(f"{self!r}: no tangent direction at t={t!r} (a knot span there is a point)",
+                                location=self.point(t))
+        return out
+
     def presplit(self, tau):
         tau = check_tau(tau)
-        return bisect_presplit(self, tau, self.t0, self.t1, self.c0_knots(), 3 if self.is_closed() else 1)
+        return bisect_presplit(self, tau, self.t0, self.t1, self.corner_knots(), 3 if self.is_closed() else 1)
 
     def bbox(self):
         """Box of the poles whose basis functions are non-zero on [t0, t1] (control hull)."""
