@@ -573,13 +573,7 @@ def _node_rings(rings, tol):
 
 
 def _direction_angle(curve, end):
-    """Angle of the outgoing tangent at P(t0) (end=0) or P(t1) (end=1)."""
-    t = curve.t1 if end else curve.t0
-    d = np.asarray(curve.tangent(t), dtype=np.float64).reshape(2)
-    scale = np.abs(_val.curve_xy(curve, [curve.t0, curve.t1])).max() + 1.0
-    h = curve.t1 - curve.t0
-    while not np.hypot(*d) > 1e-13 * scale / h and h > 1e-12 * (curve.t1 - curve.t0):
-        h *= 1e-3  # degenerate tangent: the chord to a nearby point
-        p = _val.curve_xy(curve, [t, t - h if end else t + h])
-        d = (p[1] - p[0]) / h * (-1 if end else 1)
+    """Angle of the outgoing tangent at P(t0) (end=0) or P(t1) (end=1): the curve's own
+    one-sided limit there (``Curve.end_tangents``; at a vanishing derivative, its limit)."""
+    d = curve.end_tangents()[end]
     return float(np.arctan2(*(-d if end else d)[::-1]))
