@@ -95,12 +95,6 @@ class Nurbs(PackedCurve):
     def sub(self, ta, tb):
         return Nurbs(self.poles, self.knots, self.degree, self.weights if self.rational else None, ta, tb)
 
-    def c0_knots(self):
-        """Interior knots of multiplicity >= degree (where the tangent may jump)."""
-        n, p = self.poles.shape[0], self.degree
-        inner, counts = np.unique(self.knots[p + 1 : n], return_counts=True)
-        return inner[counts >= p]
-
     def corner_knots(self):
         """Interior knots where the tangent direction may jump: the C0 knots, and the knots of
         lower multiplicity where the derivative vanishes and the one-sided directions differ
