@@ -359,7 +359,7 @@ class PRCC:
             ang[lines, 0] = np.arctan2(d[:, 1], d[:, 0])
             ang[lines, 1] = np.arctan2(-d[:, 1], -d[:, 0])
         for c in np.flatnonzero(~self._is_line):
-            ang[c] = _direction_angle(self.curves[c], 0), _direction_angle(self.curves[c], 1)
+            ang[c] = _direction_angles(self.curves[c])
         ang = ang.ravel()
         vert = self.ends.ravel()
         order = np.lexsort((ang, vert))
@@ -572,8 +572,8 @@ def _node_rings(rings, tol):
     return out
 
 
-def _direction_angle(curve, end):
-    """Angle of the outgoing tangent at P(t0) (end=0) or P(t1) (end=1): the curve's own
-    one-sided limit there (``Curve.end_tangents``; at a vanishing derivative, its limit)."""
-    d = curve.end_tangents()[end]
-    return float(np.arctan2(*(-d if end else d)[::-1]))
+def _direction_angles(curve):
+    """Angles of the outgoing tangents at P(t0) and P(t1): the curve's own one-sided limits
+    there (``Curve.end_tangents``; where the derivative vanishes, the limit of its direction)."""
+    d = curve.end_tangents() * np.array([[1.0], [-1.0]])
+    return np.arctan2(d[:, 1], d[:, 0])

@@ -277,5 +277,13 @@ class PackedCurve(Curve):
             )
         return t
 
+    def end_tangents(self):
+        # lines, arcs and ellipses: P' never vanishes, and is the same from either side
+        d = _eval.curve_points(self.kind, self._record, 0, np.array([self.t0, self.t1]), True)
+        n = np.hypot(d[:, 0], d[:, 1])
+        if not (n > 0.0).all():
+            return super().end_tangents()
+        return d / n[:, None]
+
     def _chord(self, ta, tb):
         return float(np.hypot(*(self.point(tb) - self.point(ta))))
