@@ -418,3 +418,31 @@ def test_cusp_inside_a_span_is_refused():
     with pytest.raises(GeometryError, match="cusp") as err:
         cl.mesh(occ_face(g, 0.0, 0.9))
     assert "0.5" in str(err.value)
+
+
+def test_periodic_spline_with_a_kink_at_its_seam():
+    """A closed spline whose seam is a C0 knot: the corner is between the curve's own end and
+    start, each taken from its own side (OCC's D1 just inside each end)."""
+    g = flower([3, 1, 1, 1, 1, 1, 3])
+    a, b = g.FirstParameter(), g.LastParameter()
+    h = 1e-7 * (b - a)
+    acute = angle(-occ_dn(g, b - h, 1), occ_dn(g, a + h, 1)) < math.pi / 2
+    ours = our_curve(g)
+    t0, t1 = ours.end_tangents()
+    assert angle(t0, unit(occ_dn(g, a + h, 1))) <= 1e-5 and angle(t1, unit(occ_dn(g, b - h, 1))) <= 1e-5
+    assert angle(t0, t1) > 0.5  # a real kink
+    face = occ_face(g)
+    m = cl.mesh(face, max_area=0.005)
+    check_mesh_against_face(m, face)
+    seam = g.Value(a)
+    assert lopped_at(m, sketch_xy(m, seam.X(), seam.Y())) == acute
+
+
+def test_cusp_at_a_cut_of_the_presplit_is_lopped():
+    """A Bezier whose cusp falls where the presplit bisects (t = 1/2): both pieces end there
+    smoothly (the root divided out) and meet at zero angle: a horn, lopped, and meshed right."""
+    g = Geom_BezierCurve(_pnts([(0, 0), (1, 1), (0, 1), (1, 0)]))
+    face = occ_face(g)
+    m = cl.mesh(face, max_area=0.002)
+    check_mesh_against_face(m, face)
+    assert lopped_at(m, sketch_xy(m, 0.5, 0.75))
