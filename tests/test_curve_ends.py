@@ -446,3 +446,49 @@ def test_cusp_at_a_cut_of_the_presplit_is_lopped():
     m = cl.mesh(face, max_area=0.002)
     check_mesh_against_face(m, face)
     assert lopped_at(m, sketch_xy(m, 0.5, 0.75))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_bound_with_removable_roots_covers_sampled_variation(seed):
+    """Random B-splines (degree 2-5, some rational) with repeated poles, i.e. P' = 0 at knots
+    and at the ends: the total-variation bound, which now drops the vanishing hodograph vectors,
+    still covers the turning of OCC's tangent sampled densely on random pieces and on the
+    pieces between knots (each one-sided, samples just inside)."""
+    rng = np.random.default_rng(seed)
+    for p in (2, 3, 5):
+        n = 2 * p + 4
+        poles = rng.uniform(-2.0, 2.0, (n, 2))
+        for i in rng.choice(n - 1, 3, replace=False):
+            poles[i + 1] = poles[i]  # a repeated pole
+        inner = np.sort(rng.uniform(0.1, 1.9, n - p - 1 - (p - 1)))
+        mults = [1] * len(inner)
+        mults[0] = p  # one C0 knot
+        w = rng.uniform(0.5, 2.0, n) if p == 3 else None
+        g = bspline(poles, [0.0, *inner, 2.0], [p + 1, *mults, p + 1], p, w)
+        ours = our_curve(g)
+        knots = [g.Knot(i) for i in range(1, g.NbKnots() + 1)]
+        pieces = [tuple(np.sort(rng.uniform(0.0, 2.0, 2))) for _ in range(4)]
+        pieces += list(zip(knots[:-1], knots[1:])) + [(0.0, 2.0)]
+        for a, b in pieces:
+            h = 1e-9 * (b - a)
+            ts = np.linspace(a + h, b - h, 4001)
+            ts = ts[np.all(np.abs(ts[:, None] - np.array(knots)[None, :]) > 1e-6, axis=1)]
+            d = np.array([occ_dn(g, t, 1) for t in ts])
+            keep = np.hypot(d[:, 0], d[:, 1]) > 1e-6 * np.abs(d).max()
+            d = d[keep]
+            ref = float(np.arctan2(np.abs(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]),
+                                   np.einsum("ij,ij->i", d[:-1], d[1:])).sum())
+            # 1e-7: what rounding in 4000 sampled directions can sum to on a straight piece
+            assert ours.total_variation(a, b) >= ref - 1e-7, (seed, p, a, b)
+
+
+def test_python_curve_end_direction_is_the_limit():
+    """The generic end direction (a PyCurve, e.g. an OCC offset curve) where P' = 0 at t0:
+    P = (t^2, t^2 + t^3) leaves the origin along (1, 1)."""
+    from cad_cornerlop.curves import PyCurve
+
+    c = PyCurve(lambda t: np.array([t * t, t * t + t ** 3]), lambda t: np.array([2 * t, 2 * t + 3 * t * t]),
+                0.0, 1.0)
+    t0, t1 = c.end_tangents()
+    assert angle(t0, np.array([1.0, 1.0])) <= 1e-9
+    assert angle(t1, np.array([2.0, 5.0])) <= 1e-15

@@ -115,20 +115,25 @@ class Curve:
         curve's own one-sided limits: row 0 as t -> t0 from above, row 1 as t -> t1 from below.
 
         Where the derivative vanishes (a repeated end pole) the direction is the limit of
-        P'/|P'| there; this generic version takes the chord to nearer and nearer points.
+        P'/|P'| there; this generic version takes P' ever nearer the end inside the curve, at
+        1e-4 ... 1e-10 of the interval (the direction to about that fraction at a simple root).
         """
+        span = self.t1 - self.t0
         d = np.asarray(self.tangent(np.array([self.t0, self.t1])), dtype=np.float64).reshape(2, 2)
+        tiny = 1e-13 * (np.abs(np.array([self.start, self.end])).max() + 1.0) / span
         out = np.empty((2, 2))
-        scale = np.abs(np.array([self.start, self.end])).max() + 1.0
         for end in (0, 1):
-            t = self.t1 if end else self.t0
-            h = self.t1 - self.t0
             v = d[end]
-            while not np.hypot(*v) > 1e-13 * scale / h and h > 1e-12 * (self.t1 - self.t0):
-                h *= 1e-3  # vanishing derivative: the chord to a nearby point
-                v = (self.point(t) - self.point(t - h)) / h if end else (self.point(t + h) - self.point(t)) / h
+            if not np.hypot(*v) > tiny:  # vanishing derivative: its direction just inside
+                for f in (1e-4, 1e-6, 1e-8, 1e-10):
+                    w = np.asarray(self.tangent(self.t1 - f * span if end else self.t0 + f * span),
+                                   dtype=np.float64).reshape(2)
+                    if not np.hypot(*w) > tiny:
+                        break
+                    v = w
             n = float(np.hypot(*v))
-            if not n > 0.0:
+            if not n > tiny:
+                t = self.t1 if end else self.t0
                 raise GeometryError(f"{self!r}: no tangent direction at t={t!r} (the curve stays at a point)",
                                     location=self.point(t))
             out[end] = v / n
