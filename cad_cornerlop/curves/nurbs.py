@@ -96,12 +96,13 @@ class Nurbs(PackedCurve):
         return Nurbs(self.poles, self.knots, self.degree, self.weights if self.rational else None, ta, tb)
 
     def corner_knots(self):
-        """Interior knots where the tangent direction may jump: the C0 knots, and the knots of
-        lower multiplicity where the derivative vanishes and the one-sided directions differ
-        (a repeated pole: the curve is C1 as a function of t, not as a curve)."""
+        """Knots inside (t0, t1) where the tangent direction may jump: the C0 knots, and the
+        knots of lower multiplicity where the derivative vanishes and the one-sided directions
+        differ (a repeated pole: the curve is C1 as a function of t, not as a curve)."""
         n, p = self.poles.shape[0], self.degree
         inner, counts = np.unique(self.knots[p + 1 : n], return_counts=True)
-        out = [u for u, m in zip(inner, counts) if m >= p or self._turns_at(u)]
+        live = (inner > self.t0) & (inner < self.t1)
+        out = [u for u, m in zip(inner[live], counts[live]) if m >= p or self._turns_at(u)]
         return np.array(out, dtype=np.float64)
 
     def _turns_at(self, u):
