@@ -1,0 +1,135 @@
+"""The real-world sketch corpus of issue 13 (tests/cad_corpus.py), checked against OCC itself.
+
+"mesh" cases must mesh and agree with their OCC faces by tests/occ_check.py (area, centroids
+inside, boundary vertices on the OCC edges, chord lengths per edge, regions = faces), a check
+that never reads the PRCC. "refuse" cases must raise a cad_cornerlop error naming the problem.
+The controls at the end show the checker failing on wrong meshes (a hole meshed as material, a
+lost hole, swapped regions, a boundary vertex off its curve).
+"""
+
+import os
+import re
+
+import numpy as np
+import pytest
+
+import cad_corpus
+import cad_cornerlop as cl
+from cad_cornerlop.errors import CornerlopError
+from occ_check import CheckFailed, check_mesh, face_area, occ_faces
+
+XY = (np.zeros(3), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+CASES = {c.name: c for c in cad_corpus.CASES}
+
+
+def _cleanup(source):
+    if isinstance(source, str) and os.path.basename(source).startswith("cornerlop_corpus_"):
+        os.remove(source)
+
+
+def mesh_case(c):
+    """``(mesh, truth faces, source)`` of a "mesh" case at its small max_area."""
+    source = c.build()
+    faces = (c.truth or occ_faces)(source)
+    area = sum(face_area(f) for f in faces)
+    m = cl.mesh(source, max_area=area / c.n_tri, **c.options)
+    return m, faces, source
+
+
+def test_corpus_size():
+    assert len(CASES) >= 45
+    assert sum(c.expect == "mesh" for c in CASES.values()) >= 40
+    assert sum(c.expect == "refuse" for c in CASES.values()) >= 5
+
+
+@pytest.mark.parametrize("name", [c.name for c in cad_corpus.CASES if c.expect == "mesh"])
+def test_meshes_like_occ(name):
+    c = CASES[name]
+    m, faces, source = mesh_case(c)
+    try:
+        check_mesh(faces, m, plane=XY)
+    finally:
+        _cleanup(source)
+
+
+@pytest.mark.parametrize("name", [c.name for c in cad_corpus.CASES if c.expect == "refuse"])
+def test_refused(name):
+    c = CASES[name]
+    source = c.build()
+    try:
+        with pytest.raises(CornerlopError) as exc:
+            m = cl.mesh(source, max_area=0.05, **c.options)
+            pytest.fail(f"{name} ({c.why}) was meshed: {m.n_triangles} triangles")
+    finally:
+        _cleanup(source)
+    msg = str(exc.value)
+    assert len(msg) > 20, msg
+    assert not re.search(r"np\.float|array\(", msg), msg
+
+
+# ---------------------------------------------------------------------------------------------
+# controls: the checker fails on wrong meshes
+
+
+def test_control_hole_meshed_as_material():
+    """The plate meshed without its hole, checked against the plate with the hole."""
+    import cadquery as cq
+
+    m = cl.mesh(cq.Sketch().rect(4, 2), max_area=0.03)
+    with pytest.raises(CheckFailed, match="area|outside"):
+        check_mesh(occ_faces(cq.Sketch().rect(4, 2).circle(0.5, mode="s")), m)
+
+
+def test_control_one_small_hole_lost():
+    """Eight of nine small holes: the area is within 1% (0.5%), the centroids catch it."""
+    import cadquery as cq
+
+    pts = [(x, y) for x in (-1.5, 0, 1.5) for y in (-1, 0, 1)]
+    full = cq.Sketch().rect(6, 4).push(pts).circle(0.2, mode="s").reset()
+    lost = cq.Sketch().rect(6, 4).push(pts[1:]).circle(0.2, mode="s").reset()
+    faces = occ_faces(full)
+    m = cl.mesh(lost, max_area=0.05)
+    assert abs(m_area(m) - face_area(faces[0])) < 1e-2 * face_area(faces[0])
+    with pytest.raises(CheckFailed, match="outside|no OCC edge"):
+        check_mesh(faces, m)
+
+
+def test_control_hole_lost_mesh_hole_missing():
+    """The plate with a hole meshed, checked against the plate without: the hole boundary is
+    on no OCC edge of the face."""
+    import cadquery as cq
+
+    m = cl.mesh(cq.Sketch().rect(4, 2).circle(0.5, mode="s"), max_area=0.03)
+    with pytest.raises(CheckFailed):
+        check_mesh(occ_faces(cq.Sketch().rect(4, 2)), m)
+
+
+def test_control_regions_swapped():
+    """Two faces: the check passes in the documented order and fails with the faces swapped."""
+    c = CASES["faces_rect_split_line_circle"]
+    m, faces, _ = mesh_case(c)
+    check_mesh(faces, m)
+    with pytest.raises(CheckFailed):
+        check_mesh(faces[::-1], m)
+
+
+def test_control_boundary_vertex_off_curve():
+    """One boundary vertex of a disk mesh moved 1e-6 along the radius: off the OCC circle."""
+    import cadquery as cq
+
+    s = cq.Sketch().circle(1.0)
+    m = cl.mesh(s, max_area=0.02)
+    faces = occ_faces(s)
+    check_mesh(faces, m)
+    r = np.hypot(*m.points.T)
+    k = int(np.argmax(r))
+    m.points = m.points.copy()
+    m.points[k] *= 1 + 1e-6
+    with pytest.raises(CheckFailed, match="no OCC edge"):
+        check_mesh(faces, m)
+
+
+def m_area(m):
+    p = m.points[m.triangles]
+    return float(0.5 * np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
