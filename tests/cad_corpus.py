@@ -627,12 +627,15 @@ def _():
 # class 4: far from the origin
 
 
-@case("c4_square_hole_far", "mesh",
-      "issue 13 class 4: a 2 x 2 square with a small hole 1.5e6 from the origin (survey "
-      "coordinates); meshing the hole instead of the square is the failure")
-def _():
+def _far_square(r):
     c = (1.5e6, 1.5e6)
-    return cq.Sketch().push([c]).rect(2, 2).push([c]).circle(0.2, mode="s").reset()
+    return lambda: cq.Sketch().push([c]).rect(2, 2).push([c]).circle(r, mode="s").reset()
+
+
+for _r in (0.2, 0.1, 0.01):
+    case(f"c4_square_hole_far_r{_r}", "mesh",
+         f"issue 13 class 4: a 2 x 2 square with a hole of radius {_r} at (1.5e6, 1.5e6) (survey "
+         "coordinates); meshing the hole instead of the square is the failure")(_far_square(_r))
 
 
 @case("c4_unit_square_1e8", "mesh", "issue 13 class 4: a unit square at 1e8 (enclosed area 1)")
@@ -752,14 +755,16 @@ def _readme_b3d_plate():
 
 
 def _dxf_source():
-    return cq.Workplane().rect(4, 2).circle(0.5)
+    """A filleted plate with two slots: DXF LINE and ARC entities, no faces."""
+    return (cq.Sketch().rect(4, 2).vertices().fillet(0.3).reset()
+            .push([(-1, 0), (1, 0)]).slot(1.0, 0.4, mode="s")._faces)
 
 
-@case("dxf_roundtrip", "mesh", "a rectangle with a hole exported to DXF and read back (loose edges)",
-      truth=lambda path: _wp_faces(_dxf_source()))
+@case("dxf_roundtrip", "mesh", "a filleted plate with two slots exported to DXF and read back (loose edges)",
+      truth=lambda path: occ_faces(_dxf_source()))
 def _():
     path = _tmp(".dxf")
-    cq.exporters.export(_dxf_source(), path, "DXF")
+    cq.exporters.export(cq.Workplane().add(_dxf_source()), path, "DXF")
     return path
 
 
