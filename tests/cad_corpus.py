@@ -242,6 +242,17 @@ def _():
             .spline([(2.5, 1.0), (1.5, 1.6), (0.5, 0.9), (0, 0)], includeCurrent=True).close())
 
 
+@case("cq_wp_polararray_holes", "mesh", "Workplane.polarArray: five holes on a circle in a square",
+      truth=_wp_faces)
+def _():
+    return cq.Workplane().rect(4, 4).polarArray(1.2, 0, 360, 5).circle(0.25)
+
+
+@case("cq_wp_slot2d", "mesh", "Workplane.slot2D at two points: two slots in a rectangle", truth=_wp_faces)
+def _():
+    return cq.Workplane().rect(5, 3).pushPoints([(0, 0.7), (0, -0.7)]).slot2D(2.5, 0.5)
+
+
 # ---------------------------------------------------------------------------------------------
 # build123d
 
@@ -407,6 +418,28 @@ def _():
         bd.make_face()
         bd.offset(amount=-0.15, kind=bd.Kind.ARC)
     return s.sketch
+
+
+@case("cq_sketch_offset_outward", "mesh", "Sketch.wires().offset(0.3, mode='r'): a rectangle grown by 0.3 (arcs at the corners)")
+def _():
+    return cq.Sketch().rect(3, 2).wires().offset(0.3, mode="r")
+
+
+@case("cq_sketch_offset_frame", "mesh", "a rounded rectangle minus its own inward offset: a frame")
+def _():
+    return cq.Sketch().rect(3, 2).vertices().fillet(0.5).reset().wires().offset(-0.25, mode="s")
+
+
+@case("cq_sketch_offset_ellipse_ring", "mesh",
+      "an ellipse minus its inward offset: a ring whose hole is an offset curve of an ellipse")
+def _():
+    return cq.Sketch().ellipse(2, 1).reset().wires().offset(-0.2, mode="s")
+
+
+@case("cq_sketch_offset_two_faces", "mesh",
+      "Sketch offset in mode 'a': the rectangle and the ring around it, two faces sharing the rectangle")
+def _():
+    return cq.Sketch().rect(3, 2).reset().wires().offset(0.3)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -623,6 +656,36 @@ def _():
     return _face(_wire([e, _line((1, 1), (0, 0))]))
 
 
+def _bspline_face(pts, degree, knots_mults):
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal
+
+    poles = TColgp_Array1OfPnt(1, len(pts))
+    for i, p in enumerate(pts):
+        poles.SetValue(i + 1, _pnt(p))
+    knots, mults = TColStd_Array1OfReal(1, len(knots_mults)), TColStd_Array1OfInteger(1, len(knots_mults))
+    for i, (k, m) in enumerate(knots_mults):
+        knots.SetValue(i + 1, k)
+        mults.SetValue(i + 1, m)
+    e = BRepBuilderAPI_MakeEdge(Geom_BSplineCurve(poles, knots, mults, degree)).Edge()
+    return _face(_wire([e, _line(pts[-1], pts[0])]))
+
+
+@case("c3_bspline_c0_knot_acute", "mesh",
+      "a quadratic B-spline with a double interior knot: a spike at (1, 2) of interior angle 22.6 "
+      "deg inside one curve, closed by a line: valid, the acute kink must be lopped")
+def _():
+    return _bspline_face([(0, 0), (0.8, 1.0), (1, 2), (1.2, 1.0), (2, 0)], 2, ((0.0, 3), (0.5, 2), (1.0, 3)))
+
+
+@case("c3_bspline_c0_knot_degree5", "mesh",
+      "a degree-5 B-spline with a C0 knot (a 74 deg kink at (1, 2)) closed by a line")
+def _():
+    pts = [(0, 0), (0.3, 0.4), (0.5, 0.9), (0.7, 1.4), (0.85, 1.8), (1, 2),
+           (1.15, 1.8), (1.3, 1.4), (1.5, 0.9), (1.7, 0.4), (2, 0)]
+    return _bspline_face(pts, 5, ((0.0, 6), (0.5, 5), (1.0, 6)))
+
+
 # ---------------------------------------------------------------------------------------------
 # class 4: far from the origin
 
@@ -700,6 +763,14 @@ def _():
 def _():
     arc = cq.Edge.makeThreePointArc(cq.Vector(1, 1, 0), cq.Vector(0.5, 1 + 1e-6, 0), cq.Vector(0, 1, 0)).wrapped
     return _face(_wire([_line((0, 0), (1, 0)), _line((1, 0), (1, 1)), arc, _line((0, 1), (0, 0))]))
+
+
+@case("c5_line_off_arc_end_normal", "mesh",
+      "a half disk whose diameter line starts 1e-10 off the arc's end across the line (inside "
+      "OCC's vertex tolerance)")
+def _():
+    arc = cq.Edge.makeThreePointArc(cq.Vector(1, 0, 0), cq.Vector(0, 1, 0), cq.Vector(-1, 0, 0)).wrapped
+    return _face(_wire([arc, _line((-1, 1e-10), (1, 0))]))
 
 
 def _unit_square_truth(_source):
