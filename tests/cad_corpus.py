@@ -55,6 +55,9 @@ class Case:
         Rough number of triangles wanted: ``max_area`` is the faces' area over this.
     options : dict
         Extra ``cl.mesh`` options.
+    match : str or None
+        For a "refuse" case: a regular expression (case-insensitive) the error message must
+        match, i.e. the words that name the problem.
     """
 
     name: str
@@ -64,18 +67,20 @@ class Case:
     truth: Callable | None = None
     n_tri: int = 300
     options: dict = field(default_factory=dict)
+    match: str | None = None
 
 
 CASES: list[Case] = []
 
 
-def case(name, expect, why, *, truth=None, n_tri=300, **options):
+def case(name, expect, why, *, truth=None, n_tri=300, match=None, **options):
     """Decorator: register the builder below as a corpus case."""
     assert expect in ("mesh", "refuse")
+    assert (match is not None) == (expect == "refuse"), name
 
     def register(build):
         assert all(c.name != name for c in CASES), name
-        CASES.append(Case(name, build, expect, why, truth, n_tri, options))
+        CASES.append(Case(name, build, expect, why, truth, n_tri, options, match))
         return build
 
     return register
@@ -855,40 +860,40 @@ def _flange():
 # truly invalid input: must be refused
 
 
-@case("refuse_bowtie_wire", "refuse", "a self-intersecting polyline (bow tie) bounds no face")
+@case("refuse_bowtie_wire", "refuse", "a self-intersecting polyline (bow tie) bounds no face", match=r"cross|intersect")
 def _():
     return cq.Workplane().polyline([(0, 0), (2, 2), (2, 0), (0, 2)]).close()
 
 
-@case("refuse_open_wire", "refuse", "an open polyline bounds no region")
+@case("refuse_open_wire", "refuse", "an open polyline bounds no region", match=r"not closed|open")
 def _():
     return cq.Workplane().polyline([(0, 0), (1, 0), (1, 1)])
 
 
-@case("refuse_solid", "refuse", "a 3D box: its faces are not coplanar, so it is no sketch")
+@case("refuse_solid", "refuse", "a 3D box: its faces are not coplanar, so it is no sketch", match=r"planar|coplanar")
 def _():
     return cq.Workplane().box(1, 2, 3)
 
 
-@case("refuse_cylinder_face", "refuse", "the side face of a cylinder is not planar")
+@case("refuse_cylinder_face", "refuse", "the side face of a cylinder is not planar", match=r"not planar")
 def _():
     return cq.Workplane().cylinder(1.0, 0.5).faces("%CYLINDER").val()
 
 
 @case("refuse_hole_crossing_boundary", "refuse",
-      "a face whose hole wire crosses the outer wire: not a valid region (the hole is half outside)")
+      "a face whose hole wire crosses the outer wire: not a valid region (the hole is half outside)", match=r"cross|intersect|outside")
 def _():
     outer = _poly_wire([(0, 0), (2, 0), (2, 1), (0, 1)])
     return _face(outer, _wire([_circle_edge((2.0, 0.5), 0.3)]))
 
 
-@case("refuse_overlapping_faces", "refuse", "two faces that overlap in a square: ambiguous regions")
+@case("refuse_overlapping_faces", "refuse", "two faces that overlap in a square: ambiguous regions", match=r"overlap")
 def _():
     return [_face(_poly_wire([(0, 0), (2, 0), (2, 2), (0, 2)])),
             _face(_poly_wire([(1, 1), (3, 1), (3, 3), (1, 3)]))]
 
 
-@case("refuse_step_solid", "refuse", "a STEP file of a holed box (a solid, faces not coplanar)")
+@case("refuse_step_solid", "refuse", "a STEP file of a holed box (a solid, faces not coplanar)", match=r"planar|coplanar")
 def _():
     path = _tmp(".step")
     cq.exporters.export(_holed_box(), path)
@@ -896,7 +901,7 @@ def _():
 
 
 @case("refuse_spline_crossing_line", "refuse",
-      "a spline that crosses its own closing line: a self-intersecting wire")
+      "a spline that crosses its own closing line: a self-intersecting wire", match=r"cross|intersect")
 def _():
     return (cq.Workplane().moveTo(0, 0).lineTo(3, 0)
             .spline([(2.0, -0.8), (1.0, 0.8), (0, 0)], includeCurrent=True).close())

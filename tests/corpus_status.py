@@ -58,6 +58,8 @@ def run(c):
             m = cl.mesh(source, max_area=0.05, **c.options)
         except CornerlopError as exc:
             msg = f"{type(exc).__name__}: {exc}"
+            if not re.search(c.match, msg, re.IGNORECASE):
+                return "refused, message does not name the problem", msg, time.process_time() - t0
             bad = re.search(r"np\.float|array\(", msg)
             return ("ok, np.float64 in message" if bad else "ok"), msg, time.process_time() - t0
         return "WRONG", f"meshed an invalid input: {m.n_triangles} triangles", time.process_time() - t0
@@ -99,6 +101,8 @@ def main(out):
         f"| refused with a cad_cornerlop error | {count['refuse', 'ok']} |",
         f"| refused, but the message prints np.float64(...) (the test fails it) | "
         f"{count['refuse', 'ok, np.float64 in message']} |",
+        f"| refused, but the message does not name the problem (the test fails it) | "
+        f"{count['refuse', 'refused, message does not name the problem']} |",
         f"| meshed (WRONG) | {count['refuse', 'WRONG']} |",
         f"| crashed | {count['refuse', 'crashed']} |",
         "",

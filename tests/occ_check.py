@@ -5,7 +5,9 @@ the only inputs are the user's OCC faces (``TopoDS_Face``) and the returned ``Me
 ``points``, ``triangles``, ``regions`` and ``plane`` (the 2D -> 3D placement, itself checked
 against the faces' planes). Every reference quantity comes from OCC:
 
-- area: ``BRepGProp.SurfaceProperties`` of each face;
+- area: ``BRepGProp.SurfaceProperties`` of each face, within ``rtol`` and within twice the sum
+  over boundary chords of chord length x measured deflection (its largest distance from the
+  OCC edge, sampled at 1/4, 1/2, 3/4);
 - inside: triangle centroids classified in the face (``BRepTopAdaptor_FClass2d``, and OCC's exact
   ``BRepClass_FaceClassifier`` for those it does not call IN); one that is not IN must lie within
   twice the measured chordal deflection of the boundary (a hole meshed as material puts centroids
@@ -243,7 +245,7 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
                               f"e.g. vertex {bad[0]} at ({p[0]:.12g}, {p[1]:.12g}), "
                               f"{_nearest(pts[bad[0]], edges):.3g} from the nearest")
         chord_on = np.full(len(bnd), -1)
-        deflection = 0.0
+        sag = np.zeros(len(bnd))  # each chord's largest distance from its OCC edge (3 samples)
         for k, (i, j) in enumerate(bnd):
             common = on_edge[i] & on_edge[j]
             if not common:
@@ -251,10 +253,10 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
                 raise CheckFailed(f"face {r}: boundary chord ({pi[0]:.9g}, {pi[1]:.9g})-({pj[0]:.9g}, "
                                   f"{pj[1]:.9g}) joins two different OCC edges {sorted(on_edge[i])} and "
                                   f"{sorted(on_edge[j])} (a curve skipped or two curves merged)")
-            mid = 0.5 * (pts[i] + pts[j])
-            d, e = min((edges[c].distance(mid), c) for c in common)
+            d, e = min((edges[c].distance(0.5 * (pts[i] + pts[j])), c) for c in common)
             chord_on[k] = e
-            deflection = max(deflection, d)
+            sag[k] = max(d, *(edges[e].distance((1 - s) * pts[i] + s * pts[j]) for s in (0.25, 0.75)))
+        deflection = float(sag.max(initial=0.0))
         lengths = np.linalg.norm(pts[bnd[:, 0]] - pts[bnd[:, 1]], axis=1)
         for c, e in enumerate(edges):
             got = float(lengths[chord_on == c].sum())
@@ -267,6 +269,16 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
         if area_err > rtol:
             raise CheckFailed(f"face {r}: mesh area {mesh_area:.10g}, OCC face area {occ_area:.10g} "
                               f"(relative error {area_err:.3g} > {rtol})")
+        # The region between a chord and its curve is at most chord x deflection (2/3 of it for
+        # a circular segment); twice that, over every chord, bounds an honest mesh's area error,
+        # plus a band of each edge's tolerance along it (OCC's area of a tolerant face counts
+        # edges whose ends are up to the vertex tolerance apart).
+        area_bound = (2.0 * float(np.sum(lengths * sag)) + 1e-9 * occ_area + floor * mesh_length
+                      + sum(e.tol * e.length for e in edges))
+        if abs(mesh_area - occ_area) > area_bound:
+            raise CheckFailed(f"face {r}: mesh area {mesh_area:.12g}, OCC face area {occ_area:.12g}: "
+                              f"off by {abs(mesh_area - occ_area):.3g}, more than the chords' "
+                              f"deflection allows ({area_bound:.3g})")
         # --- every (sampled) centroid inside the face, or within the chordal band of its boundary
         sample = rows if len(rows) <= MAX_CENTROIDS else rows[np.linspace(0, len(rows) - 1, MAX_CENTROIDS).astype(int)]
         band = 2.0 * deflection + 4 * floor

@@ -63,8 +63,8 @@ def test_refused(name):
     finally:
         _cleanup(source)
     msg = str(exc.value)
-    assert len(msg) > 20, msg
-    assert not re.search(r"np\.float|array\(", msg), msg
+    assert re.search(c.match, msg, re.IGNORECASE), f"the message does not name the problem ({c.why}): {msg}"
+    assert not re.search(r"np\.float|array\(", msg), f"the message prints numpy reprs: {msg}"
 
 
 # ---------------------------------------------------------------------------------------------
