@@ -223,6 +223,26 @@ def _():
     return cq.Sketch().ellipse(2.0, 1.0).ellipse(0.8, 0.3, angle=30, mode="s")
 
 
+@case("cq_sketch_edges_assemble", "mesh", "the edge-mode Sketch: segments and an arc, closed and assembled")
+def _():
+    return cq.Sketch().segment((0, 0), (2, 0)).segment((2, 1)).arc((1, 1.5), (0, 1)).close().assemble()
+
+
+@case("cq_sketch_hull", "mesh", "Sketch.hull of two circles and a segment (the CadQuery docs' example)")
+def _():
+    return cq.Sketch().arc((0, 0), 1.0, 0.0, 360.0).arc((1, 1.5), 0.5, 0.0, 360.0).segment((0.0, 2), (-1, 3.0)).hull()
+
+
+@case("cq_sketch_intersect", "mesh", "a disk intersected with a square (mode='i'): four arcs and four lines")
+def _():
+    return cq.Sketch().circle(1.0).rect(1.5, 1.5, mode="i")
+
+
+@case("cq_sketch_polygon_notch", "mesh", "Sketch.polygon with a V notch in its top (a reflex corner)")
+def _():
+    return cq.Sketch().polygon([(0, 0), (2, 0), (2, 1), (1, 0.4), (0, 1), (0, 0)])
+
+
 @case("cq_wp_polyline", "mesh", "an L-shaped bracket as a closed Workplane polyline (reflex corner)",
       truth=_wp_faces)
 def _():
@@ -821,6 +841,27 @@ def _():
     return path
 
 
+def _read_step(path):
+    """The faces of a STEP file, read by OCC's own reader here (not through cad_cornerlop)."""
+    from OCP.IFSelect import IFSelect_RetDone
+    from OCP.STEPControl import STEPControl_Reader
+
+    reader = STEPControl_Reader()
+    assert reader.ReadFile(path) == IFSelect_RetDone
+    reader.TransferRoots()
+    return occ_faces(reader.OneShape())
+
+
+@case("step_partition_roundtrip", "mesh",
+      "the annulus cut in four, written to STEP and read back: four regions from a file",
+      truth=_read_step)
+def _():
+    path = _tmp(".step")
+    f = _face(_wire([_circle_edge((0, 0), 2.0)]), _wire([_circle_edge((0, 0), 1.0)]))
+    cq.exporters.export(cq.Shape.cast(_split(f, [_line((-3, 0), (3, 0)), _line((0, -3), (0, 3))])), path)
+    return path
+
+
 def _readme_b3d_plate():
     with bd.BuildSketch() as s:
         bd.Rectangle(4, 2)
@@ -905,3 +946,23 @@ def _():
 def _():
     return (cq.Workplane().moveTo(0, 0).lineTo(3, 0)
             .spline([(2.0, -0.8), (1.0, 0.8), (0, 0)], includeCurrent=True).close())
+
+
+@case("refuse_empty_sketch", "refuse", "an empty Sketch holds no region", match=r"empty|no face")
+def _():
+    return cq.Sketch()
+
+
+@case("refuse_holes_crossing", "refuse",
+      "a face with two hole wires that cross each other: not a valid region", match=r"cross|intersect|overlap")
+def _():
+    outer = _poly_wire([(0, 0), (4, 0), (4, 2), (0, 2)])
+    return _face(outer, _wire([_circle_edge((1.6, 1.0), 0.5)]), _wire([_circle_edge((2.4, 1.0), 0.5)]))
+
+
+@case("refuse_hole_outside", "refuse",
+      "a face whose 'hole' wire lies outside its outer wire (BRepCheck calls it valid, GProp gives outer - hole = "
+      "1.717, the area of no point set): not a valid region", match=r"outside|hole|open|overlap")
+def _():
+    outer = _poly_wire([(0, 0), (2, 0), (2, 1), (0, 1)])
+    return _face(outer, _wire([_circle_edge((4.0, 0.5), 0.3)]))
