@@ -491,13 +491,28 @@ def _():
     return [_face(outer, hole), _face(_wire([_circle_edge((0, 0), 0.6)]))]
 
 
-@case("c1_disk_split_line", "mesh", "a disk split by a diameter (BRepAlgoAPI_Splitter): two half disks")
+@case("c1_disk_split_diameter", "mesh",
+      "issue 13 class 1: a disk split along a diameter (BRepAlgoAPI_Splitter): two half disks whose "
+      "arcs of one circle share both end vertices")
+def _():
+    return _split(cq.Face.makeFromWires(cq.Wire.makeCircle(1.0, cq.Vector(), cq.Vector(0, 0, 1))).wrapped,
+                  [_line((-2, 0), (2, 0))])
+
+
+@case("c1_ellipse_split_axis", "mesh",
+      "issue 13 class 1: an ellipse split along its major axis: two halves of one ellipse")
+def _():
+    e = cq.Wire.assembleEdges([cq.Edge.makeEllipse(2.0, 1.0)])
+    return _split(cq.Face.makeFromWires(e).wrapped, [_line((-3, 0), (3, 0))])
+
+
+@case("disk_split_chord", "mesh", "a disk split by a chord off the centre (y = 0.2): two faces")
 def _():
     return _split(cq.Face.makeFromWires(cq.Wire.makeCircle(1.0, cq.Vector(), cq.Vector(0, 0, 1))).wrapped,
                   [_line((-2, 0.2), (2, 0.2))])
 
 
-@case("c1_ellipse_split_line", "mesh", "an ellipse split by a line through it: two faces")
+@case("ellipse_split_oblique", "mesh", "an ellipse split by an oblique line: two faces")
 def _():
     e = cq.Wire.assembleEdges([cq.Edge.makeEllipse(2.0, 1.0)])
     return _split(cq.Face.makeFromWires(e).wrapped, [_line((-0.5, -2), (0.7, 2))])

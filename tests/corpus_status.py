@@ -1,6 +1,6 @@
 """Run the issue-13 corpus and write its status table (markdown): one row per case.
 
-    PYTHONPATH=$PWD python tests/corpus_status.py [OUT.md]
+    PYTHONPATH=$PWD python tests/corpus_status.py [OUT.md [NOTES.md]]
 
 Outcomes: ``ok`` (a "mesh" case meshed and passed tests/occ_check.py, or a "refuse" case refused
 with a cad_cornerlop error), ``refused`` (a valid sketch refused with a cad_cornerlop error),
@@ -70,7 +70,7 @@ def run(c):
             os.remove(source)
 
 
-def main(out):
+def main(out, notes=None):
     rows, t_all = [], time.process_time()
     for c in cad_corpus.CASES:
         outcome, msg, cpu = run(c)
@@ -110,10 +110,13 @@ def main(out):
     ]
     for c, outcome, msg, cpu in rows:
         lines.append(f"| {c.name} | {c.expect} | {outcome} | {cpu:.2f} | {msg.replace('|', '/')} |")
+    if notes and os.path.exists(notes):
+        lines += ["", open(notes).read()]
     with open(out, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     print(f"wrote {out}; {total:.1f} CPU s")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "/work/corpus_status.md")
+    main(sys.argv[1] if len(sys.argv) > 1 else "/work/corpus_status.md",
+         sys.argv[2] if len(sys.argv) > 2 else None)

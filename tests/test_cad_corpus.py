@@ -105,12 +105,17 @@ def test_control_hole_lost_mesh_hole_missing():
 
 
 def test_control_regions_swapped():
-    """Three faces: the check passes in the documented order and fails with the faces reversed."""
-    c = CASES["faces_t_junction"]
+    """Two equal squares sharing an edge: the check passes in the documented order (region r =
+    face r) and fails with the two swapped (same areas, same lengths: the edges and centroids
+    tell them apart)."""
+    c = CASES["faces_two_adjacent"]
     m, faces, _ = mesh_case(c)
     check_mesh(faces, m)
     with pytest.raises(CheckFailed):
         check_mesh(faces[::-1], m)
+    m.regions = 1 - m.regions
+    with pytest.raises(CheckFailed):
+        check_mesh(faces, m)
 
 
 def test_control_boundary_vertex_off_curve():
