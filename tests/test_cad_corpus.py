@@ -28,12 +28,14 @@ def _cleanup(source):
 
 
 def mesh_case(c):
-    """``(mesh, truth faces, source)`` of a "mesh" case at its small max_area."""
+    """``(mesh, truth faces)`` of a "mesh" case at its small max_area (a file it wrote, removed)."""
     source = c.build()
-    faces = (c.truth or occ_faces)(source)
-    area = sum(face_area(f) for f in faces)
-    m = cl.mesh(source, max_area=area / c.n_tri, **c.options)
-    return m, faces, source
+    try:
+        faces = (c.truth or occ_faces)(source)
+        area = sum(face_area(f) for f in faces)
+        return cl.mesh(source, max_area=area / c.n_tri, **c.options), faces
+    finally:
+        _cleanup(source)
 
 
 def test_corpus_size():
@@ -44,12 +46,8 @@ def test_corpus_size():
 
 @pytest.mark.parametrize("name", [c.name for c in cad_corpus.CASES if c.expect == "mesh"])
 def test_meshes_like_occ(name):
-    c = CASES[name]
-    m, faces, source = mesh_case(c)
-    try:
-        check_mesh(faces, m, plane=XY)
-    finally:
-        _cleanup(source)
+    m, faces = mesh_case(CASES[name])
+    check_mesh(faces, m, plane=XY)
 
 
 @pytest.mark.parametrize("name", [c.name for c in cad_corpus.CASES if c.expect == "refuse"])
@@ -109,7 +107,7 @@ def test_control_regions_swapped():
     face r) and fails with the two swapped (same areas, same lengths: the edges and centroids
     tell them apart)."""
     c = CASES["faces_two_adjacent"]
-    m, faces, _ = mesh_case(c)
+    m, faces = mesh_case(c)
     check_mesh(faces, m)
     with pytest.raises(CheckFailed):
         check_mesh(faces[::-1], m)
