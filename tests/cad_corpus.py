@@ -840,6 +840,22 @@ def _():
     return _holed_box().section()
 
 
+@case("solid_top_face", "mesh", "the top face (>Z, at z = 0.5) of the holed box: a face of a solid")
+def _():
+    return _holed_box().faces(">Z").val()
+
+
+@case("solid_bottom_face", "mesh", "the bottom face (<Z) of the holed box: its normal is -Z")
+def _():
+    return _holed_box().faces("<Z").val()
+
+
+@case("tilted_sketch", "mesh", "a plate with two holes moved onto a tilted plane (rotated 30 deg about (1, 1, 0))")
+def _():
+    s = cq.Sketch().rect(3, 2).push([(-0.7, 0), (0.7, 0)]).circle(0.3, mode="s").reset()
+    return s._faces.moved(cq.Location(cq.Vector(1, 2, 3), cq.Vector(1, 1, 0), 30))
+
+
 @case("step_section_roundtrip", "mesh", "the section of the holed box written to STEP and read back",
       truth=lambda path: occ_faces(_holed_box().section()))
 def _():
