@@ -5,7 +5,7 @@ the only inputs are the user's OCC faces (``TopoDS_Face``) and the returned ``Me
 ``points``, ``triangles``, ``regions`` and ``plane`` (the 2D -> 3D placement, itself checked
 against the faces' planes). Every reference quantity comes from OCC:
 
-- area: ``BRepGProp.SurfaceProperties`` of each face, within ``rtol`` and within twice the sum
+- area: ``BRepGProp.SurfaceProperties`` (adaptive, 1e-12) of each face, within ``rtol`` and within twice the sum
   over boundary chords of chord length x measured deflection (its largest distance from the
   OCC edge, sampled at 1/4, 1/2, 3/4);
 - inside: triangle centroids classified in the face (``BRepTopAdaptor_FClass2d``, and OCC's exact
@@ -14,7 +14,7 @@ against the faces' planes). Every reference quantity comes from OCC:
   deep in the hole);
 - boundary: every boundary (or interface) edge of a region joins two points on one OCC edge of
   its face (``Extrema_ExtPC`` on the edge's own parameter range, plus its end points), and the
-  chords on each OCC edge add up to that edge's length (``BRepGProp.LinearProperties``);
+  chords on each OCC edge add up to that edge's length (``GCPnts_AbscissaPoint``, adaptive);
 - regions: region ``r`` covers exactly face ``r`` (the documented order), one face each.
 
 The chordal loss is bounded by ``rtol`` (relative 1e-2 at the default options: a circle cut in
@@ -34,11 +34,13 @@ from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTopAdaptor import BRepTopAdaptor_FClass2d
 from OCP.Extrema import Extrema_ExtPC
-from OCP.GeomAbs import GeomAbs_Plane
+from OCP.GeomAbs import GeomAbs_C1, GeomAbs_Plane
+from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.GProp import GProp_GProps
 from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.TColStd import TColStd_Array1OfReal
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED
-from OCP.TopExp import TopExp_Explorer
+from OCP.TopExp import TopExp, TopExp_Explorer
 from OCP.TopoDS import TopoDS
 
 # Triangle centroids classified per region at most (a deterministic sample when there are more).
@@ -101,15 +103,26 @@ def face_edges(face):
 
 
 def face_area(face):
+    """OCC's area of the face, by its adaptive integration (relative precision 1e-12): the
+    default fixed-order rule is off by 2.6e-3 relative on a B-spline with a C0 knot and by
+    1.1e-3 on a letter of text."""
     p = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, p)
+    BRepGProp.SurfaceProperties_s(face, p, 1e-12)
     return abs(p.Mass())
 
 
 def edge_length(edge):
-    p = GProp_GProps()
-    BRepGProp.LinearProperties_s(edge, p)
-    return p.Mass()
+    """OCC's length of the edge: adaptive arc length (GCPnts_AbscissaPoint) on each C1 piece."""
+    ad = BRepAdaptor_Curve(edge)
+    return sum(GCPnts_AbscissaPoint.Length_s(ad, a, b, 1e-13) for a, b in _c1_pieces(ad))
+
+
+def _c1_pieces(ad):
+    n = ad.NbIntervals(GeomAbs_C1)
+    cuts = TColStd_Array1OfReal(1, n + 1)
+    ad.Intervals(cuts, GeomAbs_C1)
+    knots = [cuts.Value(i) for i in range(1, n + 2)]
+    return list(zip(knots[:-1], knots[1:]))
 
 
 def _bbox(shape):
@@ -130,22 +143,54 @@ class _Edge:
         self.ad = BRepAdaptor_Curve(edge)
         self.a, self.b = self.ad.FirstParameter(), self.ad.LastParameter()
         self.ends = [self.ad.Value(self.a), self.ad.Value(self.b)]
-        self.tol = max(BRep_Tool.Tolerance_s(edge), floor)
+        self.pieces = _c1_pieces(self.ad)
+        # an edge's points are known to its tolerance, its ends to its vertices' tolerances
+        vtol = [BRep_Tool.Tolerance_s(v) for v in (TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge))]
+        self.tol = max(BRep_Tool.Tolerance_s(edge), *vtol, floor)
         self.box = _bbox(edge)
         self.length = edge_length(edge)
 
     def near_box(self, p, slack):
         return bool(np.all(p >= self.box[:3] - slack) and np.all(p <= self.box[3:] + slack))
 
-    def distance(self, p):
-        """Distance from 3D point ``p`` to the edge (its parameter range only, ends included)."""
+    def distance(self, p, within=0.0):
+        """Distance from 3D point ``p`` to the edge (its parameter range only, ends included).
+
+        OCC's Extrema first, on each C1 piece of the curve on its own; its answer is a true
+        distance to a curve point, so one at most ``within`` is final. Otherwise (Extrema finds no
+        extremum at all near the end of a piece before a C0 knot, for a point ON the curve) each
+        piece is sampled and the best sample refined by golden-section search."""
         q = gp_Pnt(*map(float, p))
         d = min(e.Distance(q) for e in self.ends)
-        ext = Extrema_ExtPC(q, self.ad, 1e-13)
-        if ext.IsDone():
-            for i in range(1, ext.NbExt() + 1):
-                d = min(d, float(np.sqrt(ext.SquareDistance(i))))
+        for a, b in self.pieces:
+            ext = Extrema_ExtPC(q, self.ad, a, b, 1e-13)
+            if ext.IsDone():
+                for i in range(1, ext.NbExt() + 1):
+                    d = min(d, float(np.sqrt(ext.SquareDistance(i))))
+        if d <= within:
+            return d
+        for a, b in self.pieces:
+            d = min(d, self._search(q, a, b))
         return d
+
+    def _search(self, q, a, b, n=48):
+        ts = np.linspace(a, b, n + 1)
+        ds = [self.ad.Value(float(t)).Distance(q) for t in ts]
+        k = int(np.argmin(ds))
+        lo, hi = ts[max(k - 1, 0)], ts[min(k + 1, n)]
+        g = 0.5 * (np.sqrt(5.0) - 1.0)
+        x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+        f1, f2 = self.ad.Value(x1).Distance(q), self.ad.Value(x2).Distance(q)
+        while hi - lo > 1e-15 * max(1.0, abs(a), abs(b)):
+            if f1 < f2:
+                hi, x2, f2 = x2, x1, f1
+                x1 = hi - g * (hi - lo)
+                f1 = self.ad.Value(x1).Distance(q)
+            else:
+                lo, x1, f1 = x1, x2, f2
+                x2 = lo + g * (hi - lo)
+                f2 = self.ad.Value(x2).Distance(q)
+        return min(ds[k], f1, f2)
 
 
 @dataclass
@@ -253,14 +298,17 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
                 raise CheckFailed(f"face {r}: boundary chord ({pi[0]:.9g}, {pi[1]:.9g})-({pj[0]:.9g}, "
                                   f"{pj[1]:.9g}) joins two different OCC edges {sorted(on_edge[i])} and "
                                   f"{sorted(on_edge[j])} (a curve skipped or two curves merged)")
-            d, e = min((edges[c].distance(0.5 * (pts[i] + pts[j])), c) for c in common)
+            # (Extrema's distance bounds the true one from above: accepted when below a tenth of
+            # the chord, an honest chord's sagitta being far smaller)
+            within = 0.1 * float(np.linalg.norm(pts[i] - pts[j]))
+            d, e = min((edges[c].distance(0.5 * (pts[i] + pts[j]), within), c) for c in common)
             chord_on[k] = e
-            sag[k] = max(d, *(edges[e].distance((1 - s) * pts[i] + s * pts[j]) for s in (0.25, 0.75)))
+            sag[k] = max(d, *(edges[e].distance((1 - s) * pts[i] + s * pts[j], within) for s in (0.25, 0.75)))
         deflection = float(sag.max(initial=0.0))
         lengths = np.linalg.norm(pts[bnd[:, 0]] - pts[bnd[:, 1]], axis=1)
         for c, e in enumerate(edges):
             got = float(lengths[chord_on == c].sum())
-            if not (e.length * (1 - rtol) - floor <= got <= e.length + 2 * floor + 1e-12 * e.length):
+            if not (e.length * (1 - rtol) - 2 * e.tol <= got <= e.length + 2 * e.tol + 1e-12 * e.length):
                 raise CheckFailed(f"face {r}: the mesh chords on OCC edge {c} add up to {got:.10g}, "
                                   f"the edge is {e.length:.10g} long (rtol {rtol})")
         occ_length = sum(e.length for e in edges)
@@ -324,7 +372,7 @@ def _edges_of_points(pts, vids, edges):
     for v in vids:
         p = pts[v]
         out[int(v)] = {c for c, e in enumerate(edges)
-                       if e.near_box(p, 2 * e.tol) and e.distance(p) <= e.tol}
+                       if e.near_box(p, 2 * e.tol) and e.distance(p, within=e.tol) <= e.tol}
     return out
 
 
