@@ -344,7 +344,7 @@ def _():
     return s.sketch
 
 
-@case("b3d_ellipse_splines", "mesh", "an ellipse minus a circle, and a spline-bounded face beside it")
+@case("b3d_ellipse_splines", "mesh", "an ellipse minus an off-centre circle")
 def _():
     with bd.BuildSketch() as s:
         bd.Ellipse(2.0, 1.2)
@@ -762,8 +762,9 @@ def _():
 
 
 def _tolerant_square(scale):
-    """A square whose edges' ends are 1e-8 * scale apart, joined through OCC vertices of
-    tolerance 1e-7 (BRepBuilderAPI_MakeWire accepts them; the face is valid for OCC)."""
+    """A square of side ``scale`` whose edges' ends are nudged 1e-8 off the corners, joined
+    through OCC vertices of tolerance ~1e-7 (BRepBuilderAPI_MakeWire accepts them; the face is
+    valid for OCC)."""
     g = 1e-8
     pts = [(0, 0), (scale, 0), (scale, scale), (0, scale)]
     edges = []
