@@ -996,5 +996,8 @@ def _():
       "a face whose 'hole' wire lies outside its outer wire (BRepCheck calls it valid, GProp gives outer - hole = "
       "1.717, the area of no point set): not a valid region", match=r"outside|hole|open|overlap")
 def _():
+    # built without ShapeFix_Face, which would drop the rectangle and hand back a valid disk
     outer = _poly_wire([(0, 0), (2, 0), (2, 1), (0, 1)])
-    return _face(outer, _wire([_circle_edge((4.0, 0.5), 0.3)]))
+    mk = BRepBuilderAPI_MakeFace(outer, True)
+    mk.Add(TopoDS.Wire_s(_wire([_circle_edge((4.0, 0.5), 0.3)]).Reversed()))
+    return mk.Face()
