@@ -25,6 +25,7 @@ from scipy.sparse.csgraph import connected_components
 from shapely import STRtree
 
 from ._prcc_validate import curve_xy
+from .curves._many import pack, packable, points_at
 from .errors import GeometryError
 
 
@@ -37,24 +38,52 @@ def _out_angles(points, curves, ends, is_line, polys):
     nc = len(curves)
     chord = np.linalg.norm(points[ends[:, 1]] - points[ends[:, 0]], axis=1)
     first = np.r_[chord, chord]  # lines: the whole chord; curves: their first / last chord
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        xy = polys[c][1]
-        first[c], first[nc + c] = np.hypot(*(xy[1] - xy[0])), np.hypot(*(xy[-2] - xy[-1]))
+    nl = np.flatnonzero(~np.asarray(is_line, bool))
+    if len(nl):
+        xy = np.array([polys[c][1][[0, 1, -2, -1]] for c in nl])  # (m, 4, 2)
+        first[nl] = np.hypot(*(xy[:, 1] - xy[:, 0]).T)
+        first[nc + nl] = np.hypot(*(xy[:, 2] - xy[:, 3]).T)
     rho = np.full(len(points), np.inf)
     np.minimum.at(rho, np.r_[ends[:, 0], ends[:, 1]], first)
     d = (points[ends[:, ::-1]] - points[ends]).reshape(-1, 2)  # lines: towards the other end
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        t, xy = polys[c]
-        for back in (0, 1):
-            v = ends[c, back]
-            d[2 * c + back] = _point_at_distance(curves[c], t, back, points[v], 1e-3 * rho[v]) - points[v]
+    if len(nl):
+        # half-edges 2c (from the start, bracket [t0, t1]) and 2c + 1 (from the end, [t-1, t-2])
+        h = (2 * nl[:, None] + np.arange(2)).ravel()
+        c = h >> 1
+        v = ends.ravel()[h]
+        t = np.array([polys[k][0][[0, 1, -1, -2]] for k in nl]).reshape(-1, 2)
+        d[h] = _points_at_distance(curves, c, t[:, 0], t[:, 1], points[v], 1e-3 * rho[v]) - points[v]
     ang = np.arctan2(d[:, 1], d[:, 0])
     return ang
 
 
-def _point_at_distance(curve, t, back, v, rho):
-    """The point of ``curve`` at distance ``rho`` from its end ``v`` (bisection on the first chord)."""
-    lo, hi = (t[-1], t[-2]) if back else (t[0], t[1])
+def _points_at_distance(curves, c, lo, hi, v, rho):
+    """The point of ``curves[c[i]]`` at distance ``rho[i]`` from its end ``v[i]``, by bisection
+    of ``[lo[i], hi[i]]`` (the curve's first or last polyline piece, ``lo`` at ``v``): 60 steps,
+    all ends at once (packed curves in one compiled call per step)."""
+    c, lo, hi = np.asarray(c, np.int64), np.array(lo, np.float64), np.array(hi, np.float64)
+    out = np.empty((len(c), 2))
+    uc, inv = np.unique(c, return_inverse=True)
+    sub = [curves[k] for k in uc.tolist()]
+    ok = packable(sub)
+    fast = ok[inv]
+    if fast.any():
+        kind, off, data = pack([x for x, y in zip(sub, ok) if y])
+        ci, a, b, vv, r = (np.cumsum(ok) - 1)[inv[fast]], lo[fast], hi[fast], v[fast], rho[fast]
+        for _ in range(60):
+            mid = 0.5 * (a + b)
+            p = points_at(kind, off, data, ci, mid, False)
+            inside = np.hypot(p[:, 0] - vv[:, 0], p[:, 1] - vv[:, 1]) < r
+            a = np.where(inside, mid, a)
+            b = np.where(inside, b, mid)
+        out[fast] = points_at(kind, off, data, ci, 0.5 * (a + b), False)
+    for i in np.flatnonzero(~fast):
+        out[i] = _point_at_distance(curves[c[i]], lo[i], hi[i], v[i], rho[i])
+    return out
+
+
+def _point_at_distance(curve, lo, hi, v, rho):
+    """The point of ``curve`` at distance ``rho`` from its end ``v``: bisection of [lo, hi]."""
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         p = curve_xy(curve, mid)[0]

@@ -14,7 +14,8 @@ from scipy.spatial import cKDTree
 
 from . import _prcc_regions as _reg
 from . import _prcc_validate as _val
-from .curves import Line, pack_curves
+from .curves import CircleArc, Line, pack_curves
+from .curves._many import pack, points_at
 from .errors import GeometryError, InputError
 
 #: Default snapping / validation tolerance, relative to the model size.

@@ -103,7 +103,13 @@ class CircleArc(_Conic):
         return tb - ta
 
     def sub(self, ta, tb):
-        return CircleArc.from_frame(self.center, self.u, self.v, ta, tb)
+        # the same circle: its frame was checked when it was made, and its arrays are never
+        # written, so the piece shares them (the tau pre-split makes one piece per 0.5 rad)
+        out = CircleArc.__new__(CircleArc)
+        out.center, out.u, out.v, out._record = self.center, self.u, self.v, self._record
+        out.radius, out.ccw = self.radius, self.ccw
+        out._set_interval(ta, tb)
+        return out
 
     def presplit(self, tau):
         tau = check_tau(tau)

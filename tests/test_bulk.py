@@ -1,0 +1,64 @@
+"""The bulk set-up paths (one compiled call for all curves) agree bit for bit with the
+per-curve Python ones they replace: the same PRCC, faces and corners, so the same mesh."""
+
+import math
+
+import numpy as np
+
+from cad_cornerlop import _prcc_regions as R
+from cad_cornerlop.curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
+from cad_cornerlop.curves._many import pack, packable, points_at
+
+
+def _curves():
+    rng = np.random.default_rng(7)
+    out = [Line((0, 0), (1, 2), 0.25, 0.75), Line((-3, 1), (2, 2))]
+    for _ in range(6):
+        c, r = rng.normal(size=2) * 10, rng.uniform(0.01, 5)
+        a = rng.uniform(-4, 4)
+        out.append(CircleArc(c, r, a, a + rng.uniform(0.1, 6), ccw=bool(rng.integers(2))))
+        phi = rng.uniform(0, 6)
+        u = r * np.array([math.cos(phi), math.sin(phi)])
+        out.append(CircleArc.from_frame(c, u, (-u[1], u[0]), a, a + 1.0))
+        out.append(EllipseArc(c, (r, 0.3), (-0.2, 0.5 * r), a, a + 2.0))
+    out.append(Bezier([(0, 0), (1, 0), (1, 1), (2, 1)]))
+    out.append(Nurbs([(0, 0), (1, 2), (2, -1), (3, 1), (4, 0)], [0, 0, 0, 0.3, 0.6, 1, 1, 1], 2,
+                     weights=[1, 2, 0.5, 1, 1]))
+    return out
+
+
+def test_points_at_is_each_curves_own_evaluation():
+    curves = _curves()
+    assert packable(curves).all()
+    kind, off, data = pack(curves)
+    rng = np.random.default_rng(1)
+    idx = rng.integers(0, len(curves), 400)
+    t = np.array([curves[i].t0 + rng.uniform() * (curves[i].t1 - curves[i].t0) for i in idx])
+    for deriv in (False, True):
+        got = points_at(kind, off, data, idx, t, deriv)
+        want = np.array([(curves[i].tangent if deriv else curves[i].point)(s) for i, s in zip(idx, t)])
+        assert np.array_equal(got, want)
+
+
+def test_points_at_distance_is_the_per_curve_bisection():
+    curves = _curves()
+    curves.append(PyCurve(lambda t: np.array([t, t * t]), lambda t: np.array([1.0, 2 * t]), 0.0, 1.0))
+    c = np.repeat(np.arange(len(curves)), 2)
+    lo = np.array([(x.t0, x.t1) for x in curves]).ravel()
+    hi = np.array([(x.t0 + 0.1 * (x.t1 - x.t0), x.t1 - 0.2 * (x.t1 - x.t0)) for x in curves]).ravel()
+    v = np.array([x.point(s) for x, s in zip([curves[k] for k in c], lo)])
+    rho = np.array([0.5 * np.hypot(*(curves[k].point(h) - p)) for k, h, p in zip(c, hi, v)])
+    got = R._points_at_distance(curves, c, lo, hi, v, rho)
+    want = np.array([R._point_at_distance(curves[k], a, b, p, r) for k, a, b, p, r in zip(c, lo, hi, v, rho)])
+    assert np.array_equal(got, want)
+    assert np.allclose(np.hypot(*(got - v).T), rho, rtol=1e-9)
+
+
+def test_arc_sub_is_from_frame():
+    for arc in (c for c in _curves() if type(c) is CircleArc):
+        ta, tb = arc.t0 + 0.25 * (arc.t1 - arc.t0), arc.t1 - 0.125 * (arc.t1 - arc.t0)
+        a, b = arc.sub(ta, tb), CircleArc.from_frame(arc.center, arc.u, arc.v, ta, tb)
+        for f in ("center", "u", "v", "_record"):
+            assert np.array_equal(getattr(a, f), getattr(b, f))
+        assert (a.radius, a.ccw, a.t0, a.t1) == (b.radius, b.ccw, b.t0, b.t1)
+        assert np.array_equal(a.point(np.linspace(ta, tb, 7)), b.point(np.linspace(ta, tb, 7)))
