@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 from . import _prcc_regions as _reg
 from . import _prcc_validate as _val
 from .curves import CircleArc, Line, pack_curves
-from .curves._many import pack, points_at
+from .curves._many import pack, packable, points_at
 from .errors import GeometryError, InputError
 
 #: Default snapping / validation tolerance, relative to the model size.
@@ -391,27 +391,26 @@ class PRCC:
         Curves over ``tau`` are cut at ``curve.presplit(tau)``; the cut points become input
         points (as for the paper's Fig. 4); sources, sides and length bounds carry over.
         """
-        pts, curves, ends, keep = [self.points], [], [], []
-        n = len(self.points)
+        nc, n = len(self.curves), len(self.points)
+        cuts = [np.asarray(c.presplit(tau), dtype=np.float64).reshape(-1) for c in self.curves]
+        m = np.array([len(x) for x in cuts], dtype=np.int64).reshape(nc)  # cuts per curve
+        first = np.cumsum(m) - m  # index of each curve's first cut among all cuts
+        keep = np.repeat(np.arange(nc, dtype=np.int64), m + 1)  # the curve of each piece
+        k = np.arange(len(keep)) - np.repeat(first + np.arange(nc), m + 1)  # piece k of its curve
+        new = n + first[keep] + k  # the cut point at the end of piece k (for k < m)
+        ends = np.stack([np.where(k == 0, self.ends[keep, 0], new - 1),
+                         np.where(k == m[keep], self.ends[keep, 1], new)], axis=1)
+        split = np.flatnonzero(m)
+        pts = [self.points, _points_on(self.curves, split, [cuts[c] for c in split])]
+        curves = []
         for c, curve in enumerate(self.curves):
-            cuts = np.asarray(curve.presplit(tau), dtype=np.float64)
-            if not len(cuts):
+            if not m[c]:
                 curves.append(curve)
-                ends.append(self.ends[c])
-                keep.append(c)
                 continue
-            ids = np.r_[self.ends[c, 0], n + np.arange(len(cuts)), self.ends[c, 1]]
-            pts.append(_val.curve_xy(curve, cuts))
-            n += len(cuts)
-            t = np.r_[curve.t0, cuts, curve.t1]
-            for k in range(len(t) - 1):
-                curves.append(curve.sub(t[k], t[k + 1]))
-                ends.append(ids[k:k + 2])
-                keep.append(c)
-        keep = np.array(keep, dtype=np.int64)
+            curves.extend(_pieces(curve, np.concatenate(([curve.t0], cuts[c], [curve.t1]))))
         # pieces of a valid complex cut at interior points of their own curves are valid:
         # no new contact between curves arises, so the validation is not repeated
-        out = PRCC(np.concatenate(pts), curves, np.array(ends).reshape(-1, 2), self.left[keep],
+        out = PRCC(np.concatenate(pts), curves, ends, self.left[keep],
                    self.right[keep], region_names=self.region_names, region_max_area=self.region_max_area,
                    source=self.source[keep], source_names=self.source_names,
                    curve_max_length=self.curve_max_length[keep], tol=self.tol, validate=False)
@@ -420,7 +419,10 @@ class PRCC:
 
     def packed(self):
         """The complex as a :class:`PackedPRCC` of plain arrays (``pack_curves`` records)."""
-        kind, off, data = pack_curves(self.curves, allow_python=True)
+        if packable(self.curves).all():  # the same arrays, without a copy of each record
+            kind, off, data = pack(self.curves)
+        else:
+            kind, off, data = pack_curves(self.curves, allow_python=True)
         t0 = np.array([c.t0 for c in self.curves], dtype=np.float64)
         t1 = np.array([c.t1 for c in self.curves], dtype=np.float64)
         return PackedPRCC(self.points, self.ends, self.left, self.right, kind, off, data, t0, t1,
@@ -571,6 +573,33 @@ def _node_rings(rings, tol):
         pieces.append(r[start:])
         out.append(np.concatenate(pieces))
     return out
+
+
+def _points_on(curves, which, ts):
+    """``(sum len(ts), 2)`` points of ``curves[which[i]]`` at ``ts[i]``, in that order (packed
+    curves in one compiled call)."""
+    if not len(which):
+        return np.zeros((0, 2))
+    sub = [curves[c] for c in which]
+    ok = packable(sub)
+    idx = np.repeat(np.arange(len(sub)), [len(t) for t in ts])
+    t = np.concatenate(ts)
+    out = np.empty((len(t), 2))
+    fast = ok[idx]
+    if fast.any():
+        kind, off, data = pack([c for c, y in zip(sub, ok) if y])
+        out[fast] = points_at(kind, off, data, (np.cumsum(ok) - 1)[idx[fast]], t[fast], False)
+    start = np.cumsum([0] + [len(t) for t in ts])
+    for i in np.flatnonzero(~ok):
+        out[start[i]:start[i + 1]] = _val.curve_xy(sub[i], ts[i])
+    return out
+
+
+def _pieces(curve, t):
+    """``[curve.sub(t[k], t[k + 1]) for k ...]`` (circular arcs without re-checking their frame)."""
+    if type(curve) is CircleArc:
+        return curve.pieces(t)
+    return [curve.sub(a, b) for a, b in zip(t[:-1], t[1:])]
 
 
 def _direction_angles(curve):

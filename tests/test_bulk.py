@@ -62,3 +62,32 @@ def test_arc_sub_is_from_frame():
             assert np.array_equal(getattr(a, f), getattr(b, f))
         assert (a.radius, a.ccw, a.t0, a.t1) == (b.radius, b.ccw, b.t0, b.t1)
         assert np.array_equal(a.point(np.linspace(ta, tb, 7)), b.point(np.linspace(ta, tb, 7)))
+
+
+def test_presplit_is_the_per_curve_split():
+    """Pieces, cut points and ends as cutting one curve at a time gives them (the old loop)."""
+    from cad_cornerlop.prcc import PRCC
+
+    arc = CircleArc((0, 0), 1.0, 0.0, math.pi)
+    ell = EllipseArc((0, -1.0), (1.0, 0.0), (0.0, 0.5), math.pi, 2 * math.pi)
+    hole = CircleArc((0, 0), 0.3, 0.0, 2 * math.pi)
+    c = PRCC.from_faces([[[arc, Line((-1, 0), (-1, -1)), ell, Line((1, -1), (1, 0))], [hole]]])
+    c.curves.append(c.curves.pop(2))  # the ellipse last, a line first after the arc: any order
+    c.ends = np.r_[c.ends[:2], c.ends[3:], c.ends[2:3]]
+    for tau in (0.5, 0.2):
+        out = c.presplit(tau)
+        pts, ends, pieces, n = [c.points], [], [], len(c.points)
+        for k, curve in enumerate(c.curves):
+            cuts = curve.presplit(tau)
+            ids = np.r_[c.ends[k, 0], n + np.arange(len(cuts)), c.ends[k, 1]]
+            pts.append(curve.point(cuts).reshape(-1, 2))
+            n += len(cuts)
+            t = np.r_[curve.t0, cuts, curve.t1]
+            pieces += [(type(curve), t[i], t[i + 1]) for i in range(len(t) - 1)]
+            ends += [ids[i:i + 2] for i in range(len(t) - 1)]
+        assert np.array_equal(out.points, np.concatenate(pts))
+        assert np.array_equal(out.ends, np.array(ends))
+        assert [(type(p), p.t0, p.t1) for p in out.curves] == pieces
+        assert len(out.curves) > len(c.curves) + 10
+        ends_xy = np.array([p.point([p.t0, p.t1]) for p in out.curves])
+        assert np.allclose(out.points[out.ends], ends_xy, rtol=0, atol=1e-12)

@@ -111,6 +111,20 @@ class CircleArc(_Conic):
         out._set_interval(ta, tb)
         return out
 
+    def pieces(self, t):
+        """``[self.sub(t[k], t[k + 1]) for k in range(len(t) - 1)]`` for a sorted ``t`` (the
+        pre-split's thousands of pieces at the cost of one object each)."""
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        if not (np.isfinite(t).all() and (t[1:] > t[:-1]).all()):
+            return [self.sub(a, b) for a, b in zip(t[:-1], t[1:])]  # sub raises the error
+        c, u, v, rec, r, ccw = self.center, self.u, self.v, self._record, self.radius, self.ccw
+        out = []
+        for ta, tb in zip(t[:-1].tolist(), t[1:].tolist()):
+            p = CircleArc.__new__(CircleArc)
+            p.center, p.u, p.v, p._record, p.radius, p.ccw, p.t0, p.t1 = c, u, v, rec, r, ccw, ta, tb
+            out.append(p)
+        return out
+
     def presplit(self, tau):
         tau = check_tau(tau)
         span = self.t1 - self.t0
