@@ -7,6 +7,7 @@ import sys
 # name -> module (in this package) with a ``main(argv)``; add a line to register a benchmark.
 BENCHMARKS = {
     "delaunay": "cad_cornerlop.bench.delaunay",
+    "holes": "cad_cornerlop.bench.holes",
     "refine": "cad_cornerlop.bench.refine",
 }
 
