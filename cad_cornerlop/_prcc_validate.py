@@ -6,8 +6,8 @@ The checks here work in two phases:
 
 * broad phase: every curve is drawn as a polyline (lines: one chord; other curves: a chord per
   0.04 rad of total variation), each chord gets a *sagitta* bound (twice the distance of the
-  curve's mid-piece point from the chord), and a shapely STRtree finds chord pairs that come
-  within ``tol + sagittas`` of each other;
+  curve's mid-piece point from the chord), and a uniform grid of the chords' boxes
+  (``_prcc_broadphase``) finds chord pairs that come within ``tol + sagittas`` of each other;
 * narrow phase: line/line pairs are decided on the chords themselves (they are the curves);
   every other candidate is confirmed on the exact curves by a damped Gauss-Newton search for
   the closest pair of points in the two parameter boxes.
@@ -27,9 +27,10 @@ below that, in float64, a tangency (separation ~ r**2 curvature) cannot be told 
 from typing import NamedTuple
 
 import numpy as np
-import shapely
 from scipy.spatial import cKDTree
 
+from ._prcc_broadphase import BoxGrid
+from .curves._many import pack, packable, points_at
 from .errors import GeometryError
 
 _SEP = 1e-9  # relative separation below which curves near a common endpoint are said to meet
@@ -41,6 +42,26 @@ def curve_xy(curve, t):
     """Points ``(k, 2) float64`` of ``curve`` at the parameters ``t``."""
     t = np.atleast_1d(np.asarray(t, dtype=np.float64))
     return np.asarray(curve.point(t), dtype=np.float64).reshape(-1, 2)
+
+
+def points_on(curves, which, ts):
+    """``(sum len(ts), 2)`` points of ``curves[which[i]]`` at the parameters ``ts[i]``, in that
+    order: packed curves in one compiled call, the others through :func:`curve_xy`."""
+    if not len(which):
+        return np.zeros((0, 2))
+    sub = [curves[c] for c in which]
+    ok = packable(sub)
+    idx = np.repeat(np.arange(len(sub)), [len(t) for t in ts])
+    t = np.concatenate(ts)
+    out = np.empty((len(t), 2))
+    fast = ok[idx]
+    if fast.any():
+        kind, off, data = pack([c for c, y in zip(sub, ok) if y])
+        out[fast] = points_at(kind, off, data, (np.cumsum(ok) - 1)[idx[fast]], t[fast], False)
+    start = np.cumsum([0] + [len(t) for t in ts])
+    for i in np.flatnonzero(~ok):
+        out[start[i]:start[i + 1]] = curve_xy(sub[i], ts[i])
+    return out
 
 
 def endpoints(curves, is_line):
@@ -92,16 +113,21 @@ def segments(curves, ends, is_line, polys):
                                             ends[li, 0], ends[li, 1], np.zeros(n, np.int64),
                                             np.zeros(n, np.int64))):
             parts[f].append(v)
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        t, xy = polys[c]
-        m = len(t) - 1
-        mid = curve_xy(curves[c], 0.5 * (t[:-1] + t[1:]))
-        sag = 2.0 * _point_seg(mid, xy[:-1], xy[1:])[0] + 1e-12 * np.linalg.norm(xy[1:] - xy[:-1], axis=1)
-        va = np.full(m, -1)
-        vb = np.full(m, -1)
-        va[0], vb[-1] = ends[c]
-        for f, v in zip(Segments._fields, (xy[:-1], xy[1:], np.full(m, c), t[:-1], t[1:], sag, va, vb,
-                                            np.arange(m), np.full(m, m - 1))):
+    cs = np.flatnonzero(~np.asarray(is_line, bool))
+    if len(cs):  # all other curves at once: chord j of curve c joins its points j and j + 1
+        t = [polys[c][0] for c in cs]
+        xy = np.concatenate([polys[c][1] for c in cs])
+        m = np.array([len(x) - 1 for x in t])
+        ts = np.concatenate(t)
+        last = np.repeat(m - 1, m)
+        k = np.arange(len(last)) - np.repeat(np.cumsum(m) - m, m)  # chord index along its curve
+        a = np.repeat(np.cumsum(m + 1) - m - 1, m) + k  # its first point in xy
+        mid = points_on(curves, cs, [0.5 * (x[:-1] + x[1:]) for x in t])
+        sag = 2.0 * _point_seg(mid, xy[a], xy[a + 1])[0] + 1e-12 * np.linalg.norm(xy[a + 1] - xy[a], axis=1)
+        va = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
+        vb = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
+        for f, v in zip(Segments._fields, (xy[a], xy[a + 1], np.repeat(cs, m), ts[a], ts[a + 1], sag,
+                                            va, vb, k, last)):
             parts[f].append(v)
     return Segments(*(np.concatenate(parts[f]) for f in Segments._fields))
 
@@ -243,12 +269,9 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
     # broad phase on chord boxes grown by tol + sagitta (bounding-box overlap only)
     buf = (tol + seg.sag)[:, None]
     lo, hi = np.minimum(seg.a, seg.b) - buf, np.maximum(seg.a, seg.b) + buf
-    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
-    tree = shapely.STRtree(boxes)
-    _check_point_on_curve(points, curves, ends, is_line, seg, tree, tol, label)
-    i, j = tree.query(boxes)
-    keep = i < j
-    i, j = i[keep], j[keep]
+    grid = BoxGrid(lo, hi)
+    _check_point_on_curve(points, curves, ends, is_line, seg, grid, tol, label)
+    i, j = grid.pairs()  # i < j
     ci, cj = seg.cid[i], seg.cid[j]
     same = ci == cj
     closed = ends[ci, 0] == ends[ci, 1]
@@ -306,11 +329,11 @@ def _check_line_overlap(seg, i, j, v, tol, label):
         _raise_pair(seg.cid[i[k]], seg.cid[j[k]], p, label, how="overlap")
 
 
-def _check_point_on_curve(points, curves, ends, is_line, seg, tree, tol, label):
+def _check_point_on_curve(points, curves, ends, is_line, seg, grid, tol, label):
     """Definition 1 (iii): a point lies on a curve only at the curve's endpoints."""
     if not len(points):
         return
-    p, s = tree.query(shapely.points(points))
+    p, s = grid.containing(points)
     c = seg.cid[s]
     not_end = (ends[c, 0] != p) & (ends[c, 1] != p)
     p, s, c = p[not_end], s[not_end], c[not_end]

@@ -401,7 +401,7 @@ class PRCC:
         ends = np.stack([np.where(k == 0, self.ends[keep, 0], new - 1),
                          np.where(k == m[keep], self.ends[keep, 1], new)], axis=1)
         split = np.flatnonzero(m)
-        pts = [self.points, _points_on(self.curves, split, [cuts[c] for c in split])]
+        pts = [self.points, _val.points_on(self.curves, split, [cuts[c] for c in split])]
         curves = []
         for c, curve in enumerate(self.curves):
             if not m[c]:
@@ -572,26 +572,6 @@ def _node_rings(rings, tol):
             start = i + 1
         pieces.append(r[start:])
         out.append(np.concatenate(pieces))
-    return out
-
-
-def _points_on(curves, which, ts):
-    """``(sum len(ts), 2)`` points of ``curves[which[i]]`` at ``ts[i]``, in that order (packed
-    curves in one compiled call)."""
-    if not len(which):
-        return np.zeros((0, 2))
-    sub = [curves[c] for c in which]
-    ok = packable(sub)
-    idx = np.repeat(np.arange(len(sub)), [len(t) for t in ts])
-    t = np.concatenate(ts)
-    out = np.empty((len(t), 2))
-    fast = ok[idx]
-    if fast.any():
-        kind, off, data = pack([c for c, y in zip(sub, ok) if y])
-        out[fast] = points_at(kind, off, data, (np.cumsum(ok) - 1)[idx[fast]], t[fast], False)
-    start = np.cumsum([0] + [len(t) for t in ts])
-    for i in np.flatnonzero(~ok):
-        out[start[i]:start[i + 1]] = _val.curve_xy(sub[i], ts[i])
     return out
 
 

@@ -91,3 +91,31 @@ def test_presplit_is_the_per_curve_split():
         assert len(out.curves) > len(c.curves) + 10
         ends_xy = np.array([p.point([p.t0, p.t1]) for p in out.curves])
         assert np.allclose(out.points[out.ends], ends_xy, rtol=0, atol=1e-12)
+
+
+def test_box_grid_finds_what_shapely_strtree_finds():
+    """The validation's broad phase: the same closed-box overlaps and point-in-box hits as
+    GEOS's envelope tests, on boxes of very different sizes, touching and degenerate ones."""
+    import shapely
+
+    from cad_cornerlop._prcc_broadphase import BoxGrid
+
+    rng = np.random.default_rng(3)
+    for _ in range(8):
+        m = int(rng.integers(2, 1500))
+        c = rng.normal(size=(m, 2)) * rng.uniform(0.1, 100)
+        e = np.abs(rng.standard_cauchy(size=(m, 2))) * rng.uniform(1e-3, 1)
+        e[rng.uniform(size=m) < 0.1] = 0.0  # points as boxes
+        lo, hi = c - e, c + e
+        k = m // 4
+        lo[:k, 0] = np.minimum(hi[k:2 * k, 0], hi[:k, 0])  # edges exactly touching
+        pts = np.r_[c[:30], lo[:30], hi[-30:], rng.normal(size=(30, 2)) * 100]
+        boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+        tree = shapely.STRtree(boxes)
+        i, j = tree.query(boxes)
+        want = sorted((a, b) for a, b in zip(i.tolist(), j.tolist()) if a < b)
+        grid = BoxGrid(lo, hi)
+        assert list(zip(*(x.tolist() for x in grid.pairs()))) == want
+        p, s = tree.query(shapely.points(pts))
+        assert list(zip(*(x.tolist() for x in grid.containing(pts)))) == sorted(zip(p.tolist(), s.tolist()))
+        assert len(want) > 0
