@@ -38,8 +38,12 @@ class _Conic(PackedCurve):
         self._set_interval(t0, t1)
         self._record = np.concatenate([self.center, self.u, self.v])
 
+    _bbox = None
+
     def bbox(self):
-        return conic_bbox(self.center, self.u, self.v, self.t0, self.t1)
+        if self._bbox is None:  # asked twice per curve when a complex is built: kept
+            self._bbox = conic_bbox(self.center, self.u, self.v, self.t0, self.t1)
+        return self._bbox
 
     def is_closed(self):
         return self.t1 - self.t0 >= 2 * math.pi * (1 - 1e-12)
