@@ -27,8 +27,10 @@ import numpy as np
 
 #: What the stage table times: (module or class path, attribute, label). A missing one is skipped.
 _STAGES = (
-    ("cad_cornerlop.cad.occ", "face_loops", "OCC edges, loops, coincident edges (face_loops)"),
+    ("cad_cornerlop.cad.occ", "face_curves", "OCC faces to curves (occ.face_curves)"),
+    ("cad_cornerlop.cad.occ", "check_against_occ", "PRCC against OCC (occ.check_against_occ)"),
     ("cad_cornerlop.prcc:PRCC", "from_faces", "PRCC.from_faces (validation, regions)"),
+    ("cad_cornerlop.prcc:PRCC", "validate", "PRCC.validate (Definition 1, regions)"),
     ("cad_cornerlop.prcc:PRCC", "presplit", "tau pre-split"),
     ("cad_cornerlop.prcc:PRCC", "acute_corners", "acute corners"),
     ("cad_cornerlop.refine.driver", "build", "Delaunay of the input points"),
@@ -168,13 +170,14 @@ def bench_plate(n, repeat, groups, cad):
     print(f"\n== {n} x {n} holes in a 100 x 100 plate: {len(c0['prcc'].curves)} curves, "
           f"{c0['m'].n_triangles} triangles, {c0['m'].n_points} points (defaults) ==")
     labels = [lab for _, _, lab in _STAGES]
+    seen = [lab for lab in labels if any(lab in res[k]["stages"] for k in kinds)]
     rows = [("to PRCC (cad: from_cad; prcc: PRCC.from_faces)", [res[k]["to_prcc"] for k in kinds])]
-    for lab in labels[:2]:
+    for lab in [x for x in labels[:4] if x in seen]:
         rows.append(("  " + lab, [res[k]["stages"].get(lab, 0.0) for k in kinds]))
     rows.append(("refine (driver.refine)", [res[k]["refine"] for k in kinds]))
-    for lab in labels[2:]:
+    for lab in labels[4:]:
         rows.append(("  " + lab, [res[k]["stages"].get(lab, 0.0) for k in kinds]))
-    rest = [res[k]["refine"] - sum(res[k]["stages"].get(lab, 0.0) for lab in labels[2:]) for k in kinds]
+    rest = [res[k]["refine"] - sum(res[k]["stages"].get(lab, 0.0) for lab in labels[4:]) for k in kinds]
     rows.append(("  the rest of the driver (Python set-up, arrays, Mesh)", rest))
     rows.append(("end to end (to PRCC + refine)", [res[k]["total"] for k in kinds]))
     _table(rows, kinds)
