@@ -38,8 +38,12 @@ class _Conic(PackedCurve):
         self._set_interval(t0, t1)
         self._record = np.concatenate([self.center, self.u, self.v])
 
+    _bbox = None
+
     def bbox(self):
-        return conic_bbox(self.center, self.u, self.v, self.t0, self.t1)
+        if self._bbox is None:  # asked twice per curve when a complex is built: kept
+            self._bbox = conic_bbox(self.center, self.u, self.v, self.t0, self.t1)
+        return self._bbox
 
     def is_closed(self):
         return self.t1 - self.t0 >= 2 * math.pi * (1 - 1e-12)
@@ -103,7 +107,27 @@ class CircleArc(_Conic):
         return tb - ta
 
     def sub(self, ta, tb):
-        return CircleArc.from_frame(self.center, self.u, self.v, ta, tb)
+        # the same circle: its frame was checked when it was made, and its arrays are never
+        # written, so the piece shares them (the tau pre-split makes one piece per 0.5 rad)
+        out = CircleArc.__new__(CircleArc)
+        out.center, out.u, out.v, out._record = self.center, self.u, self.v, self._record
+        out.radius, out.ccw = self.radius, self.ccw
+        out._set_interval(ta, tb)
+        return out
+
+    def pieces(self, t):
+        """``[self.sub(t[k], t[k + 1]) for k in range(len(t) - 1)]`` for a sorted ``t`` (the
+        pre-split's thousands of pieces at the cost of one object each)."""
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        if not (np.isfinite(t).all() and (t[1:] > t[:-1]).all()):
+            return [self.sub(a, b) for a, b in zip(t[:-1], t[1:])]  # sub raises the error
+        c, u, v, rec, r, ccw = self.center, self.u, self.v, self._record, self.radius, self.ccw
+        out = []
+        for ta, tb in zip(t[:-1].tolist(), t[1:].tolist()):
+            p = CircleArc.__new__(CircleArc)
+            p.center, p.u, p.v, p._record, p.radius, p.ccw, p.t0, p.t1 = c, u, v, rec, r, ccw, ta, tb
+            out.append(p)
+        return out
 
     def presplit(self, tau):
         tau = check_tau(tau)
