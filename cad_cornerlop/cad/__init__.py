@@ -148,17 +148,28 @@ def from_cad(obj, *, plane=None, faces=None):
     return prcc, info
 
 
-def read_cad_file(path):
+def read_cad_file(path, *, timeout=None, check=True):
     """Read a ``.step``/``.stp``/``.brep``/``.dxf``/``.svg`` file to one ``TopoDS_Shape``.
+
+    OCC reads the file in a child process (:mod:`cad_cornerlop.cad.files`): a corrupt file that
+    crashes or hangs OCC's reader costs that process, not this one.
+
+    Parameters
+    ----------
+    timeout : float, optional
+        Seconds the reading may take (default: 60 plus 30 per megabyte of the file).
+    check : bool
+        Refuse a shape with an edge that OCC's checker calls invalid in its face (default).
 
     Raises
     ------
     CADError
-        Missing or unreadable file, unknown extension.
+        Missing, empty, corrupt or unreadable file, a directory, unknown extension, a reader that
+        crashed or did not finish in time.
     """
-    from . import occ
+    from . import files
 
-    return occ.read_cad_file(path)
+    return files.read_cad_file(path, timeout=timeout, check=check)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -101,36 +101,12 @@ TV_SAMPLES = 256
 # files
 
 
-def read_cad_file(path):
-    """Read a ``.step``/``.stp``/``.brep`` (OCC) or ``.dxf``/``.svg`` (build123d) file to one TopoDS shape."""
-    path = os.fspath(path)
-    ext = os.path.splitext(path)[1].lower()
-    if not os.path.isfile(path):
-        raise CADError(f"CAD file {path!r} does not exist")
-    if ext in (".step", ".stp"):
-        reader = STEPControl_Reader()
-        if reader.ReadFile(path) != IFSelect_RetDone:
-            raise CADError(f"cannot read STEP file {path!r}")
-        reader.TransferRoots()
-        shape = reader.OneShape()
-    elif ext == ".brep":
-        shape = TopoDS_Shape()
-        if not BRepTools.Read_s(shape, path, BRep_Builder()):
-            raise CADError(f"cannot read BREP file {path!r}")
-    elif ext in (".dxf", ".svg"):
-        import build123d as bd  # the importers live in build123d
+def read_cad_file(path, *, timeout=None):
+    """Read a ``.step``/``.stp``/``.brep``/``.dxf``/``.svg`` file to one TopoDS shape, by OCC in a
+    child process (see :mod:`cad_cornerlop.cad.files`)."""
+    from . import files
 
-        try:
-            objs = bd.import_dxf(path) if ext == ".dxf" else bd.import_svg(path)
-        except Exception as exc:  # the importers raise many kinds
-            raise CADError(f"cannot read {ext[1:].upper()} file {path!r}: {exc}") from exc
-        objs = objs if isinstance(objs, (list, tuple, bd.ShapeList)) else [objs]
-        shape = bd.Compound(list(objs)).wrapped
-    else:
-        raise CADError(f"unknown CAD file extension {ext!r} of {path!r} (expected .step, .stp, .brep, .dxf, .svg)")
-    if shape.IsNull():
-        raise CADError(f"CAD file {path!r} holds no shape")
-    return shape
+    return files.read_cad_file(path, timeout=timeout)
 
 
 # ---------------------------------------------------------------------------------------------
