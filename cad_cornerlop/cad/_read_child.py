@@ -234,6 +234,9 @@ def child(path, ext, folder, cpu_seconds, check_edges=True):
         log = os.open(os.path.join(folder, LOG), os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
         os.dup2(log, 1)
         os.dup2(log, 2)
+        import faulthandler
+
+        faulthandler.disable()  # a fault is the parent's to report (pytest's handler writes to a copy of fd 2)
         _limits(cpu_seconds)
         try:
             result = read_to_brep(path, ext, folder, check_edges)

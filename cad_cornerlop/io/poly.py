@@ -28,9 +28,20 @@ from ..errors import FormatError
 def _lines(path):
     """Tokens of each non-blank line of ``path`` after removing comments: [(line no, [tok])]."""
     try:
-        text = Path(path).read_text()
+        data = Path(path).read_bytes()
+    except IsADirectoryError:
+        raise FormatError(f"cannot read {path}: it is a directory, not a file") from None
     except OSError as e:
         raise FormatError(f"cannot read {path}: {e.strerror}") from None
+    try:
+        text = data.decode("ascii")  # the format is numbers, '#' comments and blanks
+    except UnicodeDecodeError as e:
+        try:  # UTF-8 comments are fine; the numbers are checked token by token below
+            text = data.decode("utf-8")
+        except UnicodeDecodeError:
+            no = data.count(b"\n", 0, e.start) + 1
+            raise FormatError(f"{path}, line {no}: byte 0x{data[e.start]:02x} at offset {e.start} is "
+                              "not text (a .poly file holds numbers and # comments)") from None
     out = []
     for no, line in enumerate(text.splitlines(), 1):
         tok = line.split("#", 1)[0].split()
@@ -59,6 +70,8 @@ class _Reader:
     def num(self, tok, k, no, what, kind=float):
         try:
             v = float(tok[k])
+            if not np.isfinite(v):  # 'nan', 'inf' parse as floats
+                raise ValueError
             if kind is int:
                 if not v.is_integer():
                     raise ValueError
