@@ -3,6 +3,8 @@
 ::
 
     cornerlop mesh part.step -o part.msh --face 0 --min-angle 25 --plot part.png
+    cornerlop info part.step                                # the faces: area, normal, holes, edges
+    cornerlop mesh part.step --face ">Z"                    # a CadQuery selector, or --face largest
     cornerlop mesh sketch.py -o sketch.msh --size 0.1       # show_object(obj) or result = obj
     cornerlop mesh A.poly -o A.vtu --max-area 0.01
     cornerlop demo [--airfoil] [-o DIR]
@@ -48,11 +50,22 @@ def _common(p):
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
 
 
+def _face_option(p, verb):
+    p.add_argument("--face", action="append", metavar="FACE",
+                   help=f"{verb} face FACE of a CAD input: an index (see 'cornerlop info'), 'largest' "
+                        "(the largest planar face) or a CadQuery selector such as '>Z' (repeatable)")
+
+
+def _read_option(p):
+    p.add_argument("--read-timeout", type=_positive, metavar="S",
+                   help="seconds OCC may take to read a CAD file (default 60, plus 30 per MB)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``cornerlop`` (subcommands ``mesh``, ``demo``, ``bench``)."""
+    """The argument parser of ``cornerlop`` (subcommands ``mesh``, ``info``, ``demo``, ``bench``)."""
     top = _Parser(prog="cornerlop", description="Quality triangular meshes of CAD sketches by "
                   "Ruppert's corner lopping (Pav & Walkington).")
-    sub = top.add_subparsers(dest="command", metavar="{mesh,demo,bench}", parser_class=_Parser)
+    sub = top.add_subparsers(dest="command", metavar="{mesh,info,demo,bench}", parser_class=_Parser)
     sub.required = True
 
     m = sub.add_parser("mesh", help="mesh a CAD/.poly/python file", description="Mesh INPUT: "
@@ -88,11 +101,20 @@ def build_parser() -> argparse.ArgumentParser:
     m.add_argument("--format", choices=("4.1", "2.2"), default=None, help="MSH version (default 4.1)")
     m.add_argument("--binary", action="store_true", help="binary MSH")
     faces = m.add_mutually_exclusive_group()
-    faces.add_argument("--face", type=int, action="append", metavar="N",
-                       help="mesh face N of a CAD input (repeatable)")
+    _face_option(faces, "mesh")
     faces.add_argument("--all-faces", action="store_true", help="mesh all faces (the default)")
     m.add_argument("--plot", metavar="PICTURE", help="save a picture (.png, .pdf, .svg)")
+    _read_option(m)
     _common(m)
+
+    i = sub.add_parser("info", help="list the faces of a CAD file (to choose --face)",
+                       description="List the faces of INPUT (.step/.stp/.brep/.dxf/.svg or a python "
+                       "file): index, area (OCC's), plane normal, holes and edges by kind; with "
+                       "--face, only the faces it selects.")
+    i.add_argument("input", metavar="INPUT")
+    _face_option(i, "list")
+    _read_option(i)
+    _common(i)
 
     d = sub.add_parser("demo", help="mesh a built-in sketch, write .msh and .png",
                        description="Mesh a built-in sketch (a plate with holes, or a NACA 2412 "
@@ -154,15 +176,40 @@ def _script_line(exc, path):
     return f" line {line}" if line else ""
 
 
-def load(path, faces=None):
+def _check_input(path):
+    from .errors import InputError
+
+    ext = os.path.splitext(path)[1].lower()
+    if ext not in INPUT_EXTENSIONS:
+        raise InputError(f"{path}: unknown input type {ext or '(no extension)'!r}; expected "
+                         f"{', '.join(INPUT_EXTENSIONS)}")
+    if os.path.isdir(path):
+        raise InputError(f"{path}: is a directory, not a file")
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such file")
+    return ext
+
+
+def load_cad(path, read_timeout=None):
+    """The CAD object of a CAD or python input file."""
+    from .cad import read_cad_file
+
+    ext = os.path.splitext(path)[1].lower()
+    return _objects_of_script(path) if ext == ".py" else read_cad_file(path, timeout=read_timeout)
+
+
+def load(path, faces=None, read_timeout=None):
     """The PRCC of an input file and its CAD information (``None`` for ``.poly``).
 
     Parameters
     ----------
     path : str
         ``.step``/``.stp``/``.brep``/``.dxf``/``.svg``, ``.poly`` or ``.py``.
-    faces : list of int, optional
-        CAD face indices to mesh (default all).
+    faces : list of str or int, optional
+        CAD faces to mesh (default all): indices, ``"largest"`` or CadQuery selector strings
+        (see :func:`cad_cornerlop.cad.faces.choose_faces`).
+    read_timeout : float, optional
+        Seconds OCC may take to read a CAD file.
 
     Raises
     ------
@@ -170,22 +217,49 @@ def load(path, faces=None):
     """
     from .errors import InputError
 
-    ext = os.path.splitext(path)[1].lower()
-    if ext not in INPUT_EXTENSIONS:
-        raise InputError(f"{path}: unknown input type {ext or '(no extension)'!r}; expected "
-                         f"{', '.join(INPUT_EXTENSIONS)}")
-    if not os.path.isfile(path):
-        raise InputError(f"{path}: no such file")
+    ext = _check_input(path)
     if ext == ".poly":
         if faces:
             raise InputError("--face applies to CAD input, not to a .poly file")
         from .prcc import PRCC
 
         return PRCC.from_poly(path), None
-    from .cad import from_cad, read_cad_file
+    from .cad import _shapes, from_cad
+    from .cad import faces as cad_faces
+    from .errors import CADError
 
-    obj = _objects_of_script(path) if ext == ".py" else read_cad_file(path)
-    return from_cad(obj, faces=faces)
+    obj = load_cad(path, read_timeout)
+    if faces:
+        return from_cad(obj, faces=cad_faces.choose_faces(_shapes(obj), faces))
+    try:
+        return from_cad(obj)
+    except CADError as exc:
+        rows = cad_faces.face_table(_shapes(obj))
+        if _planes(rows) > 1:  # a 3D part: say which faces there are and how to choose
+            raise CADError(_choose_a_face(rows)) from exc
+        raise
+
+
+def _planes(rows):
+    """How many distinct planes (or non-planar faces) the faces lie in, to tell a 3D part."""
+    from .cad.faces import num, vector
+
+    return len({(vector(r.normal, 9), num(r.offset, 9)) if r.normal else ("curved", r.index) for r in rows})
+
+
+def _where(rows):
+    """'6 planes and 6 curved faces': where the faces lie."""
+    curved = sum(r.normal is None for r in rows)
+    planes = _planes(rows) - curved
+    return f"{planes} plane{'s' * (planes != 1)}" + (f" and {curved} curved face{'s' * (curved != 1)}" if curved else "")
+
+
+def _choose_a_face(rows):
+    from .cad.faces import planar_summary
+
+    return (f"a 3D part: its {len(rows)} faces are not one planar sketch (they lie in {_where(rows)}); "
+            "pick one face with --face N, --face largest, or a CadQuery selector such as --face '>Z' "
+            f"('cornerlop info' lists them all). Planar faces, largest first: {planar_summary(rows)}")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -275,19 +349,16 @@ def _check_outputs(out, picture):
 
 def cmd_mesh(args) -> int:
     from .api import mesh
-    from .errors import CADError, CornerlopError
+    from .errors import CornerlopError
 
     out = args.output or os.path.splitext(os.path.basename(args.input))[0] + ".msh"
     _check_outputs(out, args.plot)
     t0 = time.perf_counter()
     _status(args, f"reading {args.input} ...")
     try:
-        prcc, info = load(args.input, faces=args.face)
+        prcc, info = load(args.input, faces=args.face, read_timeout=args.read_timeout)
     except CornerlopError as exc:
-        text = str(exc) if args.input in str(exc) else f"{args.input}: {exc}"
-        if isinstance(exc, CADError) and args.face is None and "coplanar" in text:
-            text += "; pick one face with --face N"
-        exc.args = (text,)  # same error, with the file it is about
+        _name_the_file(exc, args.input)
         raise
     t1 = time.perf_counter()
     _status(args, f"meshing {len(prcc.curves)} curves ...")
@@ -303,6 +374,35 @@ def cmd_mesh(args) -> int:
         written.append(args.plot)
     _say(args, f"{summary(m, t2 - t1)} (reading {t1 - t0:.2f} s)", f"wrote {', '.join(written)}")
     return 0
+
+
+def cmd_info(args) -> int:
+    """Print the faces of a CAD input (index, area, normal, holes, edges by kind)."""
+    from .cad import _shapes
+    from .cad import faces as cad_faces
+    from .errors import CornerlopError, InputError
+
+    try:
+        if _check_input(args.input) == ".poly":
+            raise InputError("info lists the faces of CAD input; a .poly file has none")
+        shapes = _shapes(load_cad(args.input, args.read_timeout))
+        rows = cad_faces.face_table(shapes)
+        if args.face:
+            rows = [rows[k] for k in cad_faces.choose_faces(shapes, args.face)]
+    except CornerlopError as exc:
+        _name_the_file(exc, args.input)
+        raise
+    n = len(rows)
+    print(f"{args.input}: {n} face{'s' * (n != 1)}{' selected' if args.face else ''}, in {_where(rows)}")
+    for line in cad_faces.format_table(rows):
+        print(line)
+    return 0
+
+
+def _name_the_file(exc, path):
+    """The same error, its message starting with the file it is about."""
+    text = str(exc)
+    exc.args = (text if path in text else f"{path}: {text}",)
 
 
 def cmd_demo(args) -> int:
@@ -372,7 +472,7 @@ def main(argv=None) -> int:
         if argv and argv[0] == "bench":
             return cmd_bench(argv[1:])
         args = build_parser().parse_args(argv)
-        return cmd_demo(args) if args.command == "demo" else cmd_mesh(args)
+        return {"demo": cmd_demo, "info": cmd_info}.get(args.command, cmd_mesh)(args)
     except KeyboardInterrupt:
         sys.stderr.write("cornerlop: interrupted\n")
         return 130

@@ -96,7 +96,21 @@ def step_files(tmp_path_factory):
     cq.exporters.export(cq.Workplane().add(face), str(d / "face.step"))
     cq.exporters.export(cq.Workplane().box(2, 1, 0.5), str(d / "box.step"))
     cq.exporters.export(cq.Workplane().circle(1).extrude(1), str(d / "cyl.step"))
+    # a 2 x 1 x 0.5 block with a blind hole (d = 0.4, 0.2 deep) from the top: top and bottom differ
+    cq.exporters.export(BLIND, str(d / "part.step"))
     return d, face.Area()
+
+
+def _blind():
+    import cadquery as cq
+    return cq.Workplane().box(2, 1, 0.5).faces(">Z").workplane().hole(0.4, depth=0.2)
+
+
+BLIND = _blind()
+# (normal, area) of each face of BLIND by OCC (the object itself, before any file): the top with
+# the hole's rim, the bottom, four sides, the hole's flat bottom at normal +Z; one cylinder
+BLIND_FACES = sorted((tuple(round(c, 9) + 0.0 for c in f.normalAt().toTuple()) if f.geomType() == "PLANE" else None,
+                      f.Area()) for f in BLIND.faces().vals() if f.geomType() == "PLANE")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -161,6 +175,83 @@ def test_mesh_step_face_index_of_solid(step_files, tmp_path, capsys):
     # some face of a 2 x 1 x 0.5 box: one of the three face areas
     assert min(abs(tri_areas(m).sum() - a) for a in (2.0, 1.0, 0.5)) < 1e-9
     check_summary(stdout, m)
+
+
+INFO_ROW = re.compile(r"^\s*(\d+)\s+([\d.e+-]+)\s+(\(([^)]*)\)|not planar \((\w+)\))\s+(\d+)\s+(.*)$")
+
+
+def info_rows(out):
+    rows = {}
+    for line in out.splitlines()[2:]:
+        g = INFO_ROW.match(line)
+        assert g, line
+        normal = tuple(float(c) for c in g[4].split(",")) if g[4] else None
+        edges = {k: int(n) for n, k in (e.split() for e in g[7].split(", "))}
+        rows[int(g[1])] = (normal, float(g[2]), int(g[6]), edges)
+    return rows
+
+
+def test_info_lists_the_faces_as_occ_has_them(step_files, capsys):
+    d, _ = step_files
+    rc, out, err = run(["info", d / "part.step"], capsys)
+    assert rc == 0 and err == ""
+    assert out.splitlines()[0] == f"{d / 'part.step'}: 8 faces, in 7 planes and 1 curved face"
+    rows = info_rows(out)
+    assert sorted(rows) == list(range(8))
+    # the planar faces' normals and areas are those of the CadQuery object the file came from
+    planar = sorted((n, a) for n, a, _, _ in rows.values() if n is not None)
+    assert [n for n, _ in planar] == [n for n, _ in BLIND_FACES]
+    assert [a for _, a in planar] == pytest.approx([a for _, a in BLIND_FACES], rel=1e-7)  # 8 digits printed
+    top = next(r for r in rows.values() if r[0] == (0, 0, 1) and r[1] > 1)
+    assert top[1] == pytest.approx(2 - math.pi * 0.04, rel=1e-7)
+    assert top[2] == 1 and top[3] == {"circle": 1, "line": 4}  # the hole's rim: one hole, one circle
+    curved = [r for r in rows.values() if r[0] is None]
+    assert len(curved) == 1 and "not planar (cylinder)" in out
+    assert curved[0][1] == pytest.approx(math.pi * 0.4 * 0.2, rel=1e-7)  # the hole's wall
+
+
+def test_info_face_selector_picks_the_face_cadquery_picks(step_files, capsys):
+    d, _ = step_files
+    for sel, normal, area in ((">Z", (0, 0, 1), 2 - math.pi * 0.04), ("<Z", (0, 0, -1), 2.0),
+                              ("largest", (0, 0, -1), 2.0), (">X", (1, 0, 0), 0.5)):
+        rc, out, _ = run(["info", d / "part.step", "--face", sel], capsys)
+        assert rc == 0
+        rows = list(info_rows(out).values())
+        assert len(rows) == 1 and rows[0][0] == normal, (sel, out)
+        assert rows[0][1] == pytest.approx(area, rel=1e-7), sel
+
+
+def test_mesh_face_by_selector_and_largest(step_files, tmp_path, capsys):
+    d, _ = step_files
+    areas = {}
+    for sel in (">Z", "<Z", "largest"):
+        out = tmp_path / "sel.msh"
+        rc, stdout, err = run(["mesh", d / "part.step", "-o", out, "--face", sel, "--max-area", 0.05], capsys)
+        assert rc == 0, err
+        m = cl.read(out)
+        check_summary(stdout, m)
+        areas[sel] = tri_areas(m).sum()
+    # the top face has the hole's rim (inscribed chords: a little more than the exact area), the
+    # bottom none: swapping the selectors swaps the meshes
+    top = 2 - math.pi * 0.04
+    assert 0 < areas[">Z"] - top < 0.01 * top
+    assert areas["<Z"] == pytest.approx(2.0, abs=1e-12) and areas["largest"] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_3d_part_without_face_lists_its_planar_faces(step_files, capsys):
+    d, _ = step_files
+    rc, out, err = run(["mesh", d / "part.step", "-o", d / "never.msh"], capsys)
+    assert rc == 1 and len(err.splitlines()) == 1
+    assert "a 3D part" in err and "--face N" in err and "--face largest" in err and "--face '>Z'" in err
+    listed = re.findall(r"face (\d+) \(area ([\d.e+-]+), normal \(([^)]*)\)\)", err)
+    assert len(listed) == 7  # every planar face, largest first
+    assert [float(a) for _, a, _ in listed] == pytest.approx(sorted((a for _, a in BLIND_FACES), reverse=True), rel=1e-5)
+    rc, out, _ = run(["info", d / "part.step"], capsys)
+    rows = info_rows(out)
+    for k, a, n in listed:  # each index is the face info (and --face) numbers so
+        assert rows[int(k)][1] == pytest.approx(float(a), rel=1e-5)
+        assert rows[int(k)][0] == tuple(float(c) for c in n.split(","))
+    assert "np." not in err and "float64" not in err
 
 
 def test_mesh_python_result_and_show_object(tmp_path, capsys):
@@ -244,6 +335,10 @@ def _error_cases(tmp, poly, steps):
         "unreadable step": (["mesh", garbage, "-o", o], "cannot read STEP"),
         "non-planar face": (["mesh", d / "cyl.step", "-o", o, "--face", 0], "plan"),
         "non-coplanar faces": (["mesh", d / "box.step", "-o", o], "--face N"),
+        "bad selector": (["mesh", d / "part.step", "-o", o, "--face", ">>Q"], "cannot parse it at character 3"),
+        "selector selects nothing": (["mesh", d / "part.step", "-o", o, "--face", "%SPHERE"], "selects no face"),
+        "info of a poly": (["info", poly], "a .poly file has none"),
+        "directory named x.step": (["mesh", tmp / "dir.step", "-o", o], "is a directory"),
         "face out of range": (["mesh", d / "box.step", "-o", o, "--face", 99], "out of range"),
         "crossing segments": (["mesh", crossing, "-o", o], "cross"),
         "bad beta": (["mesh", poly, "-o", o, "--beta", 2], "beta"),
@@ -257,6 +352,7 @@ def _error_cases(tmp, poly, steps):
 
 
 CASES = ["missing file", "unknown input", "unreadable step", "non-planar face", "non-coplanar faces",
+         "bad selector", "selector selects nothing", "info of a poly", "directory named x.step",
          "face out of range", "crossing segments", "bad beta", "bad min angle", "bad output",
          "bad picture", "script error", "script without shape", "format on vtu"]
 
@@ -264,11 +360,13 @@ CASES = ["missing file", "unknown input", "unreadable step", "non-planar face", 
 @pytest.mark.parametrize("case", CASES)
 def test_error_is_one_line(case, tmp_path, poly_file, step_files, capsys):
     argv, needle = _error_cases(tmp_path, poly_file, step_files)[case]
+    (tmp_path / "dir.step").mkdir()
     rc, out, err = run(argv, capsys)
     assert rc == 1
     assert len(err.splitlines()) == 1 and err.startswith("cornerlop: error: "), err
     assert needle.lower() in err.lower(), err
     assert "Traceback" not in err + out
+    assert "np." not in err and "float64" not in err and "array(" not in err  # plain numbers
     assert not (tmp_path / "o.msh").exists()
 
 
