@@ -242,7 +242,7 @@ def load(path, faces=None, read_timeout=None):
 
 def _planes(rows):
     """How many distinct planes (or non-planar faces) the faces lie in, to tell a 3D part."""
-    from .cad.faces import num, vector
+    from .cad._numbers import num, vector
 
     return len({(vector(r.normal, 9), num(r.offset, 9)) if r.normal else ("curved", r.index) for r in rows})
 

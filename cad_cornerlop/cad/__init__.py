@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import CADError
 from . import build123d as _b3d
+from ._numbers import plain
 from . import cadquery as _cq
 
 __all__ = ["CadInfo", "from_cad", "read_cad_file"]
@@ -233,11 +234,11 @@ def _frame(plane):
         try:
             o, x, n = (np.asarray(a, dtype=np.float64).reshape(3) for a in plane)
         except (TypeError, ValueError) as exc:
-            raise CADError(f"plane must be a cq.Plane, a build123d Plane or (origin, xdir, normal), got {plane!r}") from exc
+            raise CADError(f"plane must be a cq.Plane, a build123d Plane or (origin, xdir, normal), got {plain(plane)}") from exc
     o, x, n = (np.asarray(a, dtype=np.float64) for a in (o, x, n))
     nn = np.linalg.norm(n)
     x = x - np.dot(x, n) / nn**2 * n
     if nn == 0 or np.linalg.norm(x) == 0:
-        raise CADError(f"plane has a zero normal or an x direction along its normal: {plane!r}")
+        raise CADError(f"plane has a zero normal or an x direction along its normal: {plain(plane)}")
     n, x = n / nn, x / np.linalg.norm(x)
     return o, x, np.cross(n, x)

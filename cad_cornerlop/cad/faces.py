@@ -17,8 +17,9 @@ from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED, TopAbs_WIRE
 
 from ..errors import CADError
 from . import occ
+from ._numbers import num, vector
 
-__all__ = ["FaceRow", "face_table", "format_table", "choose_faces", "num"]
+__all__ = ["FaceRow", "face_table", "format_table", "planar_summary", "choose_faces"]
 
 # OCC's curve types (GeomAbs_*) as the table names them
 _KIND = {"Line": "line", "Circle": "circle", "Ellipse": "ellipse", "Hyperbola": "hyperbola",
@@ -82,18 +83,6 @@ def _row(k, face):
     return FaceRow(index=k, area=float(occ._area(face)), normal=normal,
                    surface=kind.name[len("GeomAbs_"):], holes=holes, edges=dict(sorted(edges.items())),
                    offset=offset)
-
-
-def num(x, digits=6):
-    """A plain number for messages: ``0.5``, ``-1``, ``1.2e-07`` (never ``np.float64(0.5)``, never ``-0``)."""
-    x = float(x)
-    text = f"{x:.{digits}g}"
-    return "0" if text in ("-0", "0") else text
-
-
-def vector(v, digits=6):
-    """``(0, 0, 1)``: a vector in plain numbers."""
-    return "(" + ", ".join(num(c, digits) for c in v) + ")"
 
 
 def format_table(rows):
