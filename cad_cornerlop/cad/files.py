@@ -85,7 +85,10 @@ def read_cad_file(path, *, timeout=None, check=True):
             import build123d  # noqa: F401 - the importers; loaded here so a forked child has them
         except ImportError as exc:
             raise CADError(f"reading {kind} file {path!r} needs build123d ({exc})") from exc
-    folder = tempfile.mkdtemp(prefix="cornerlop-read-")  # mode 0700: ours alone
+    try:
+        folder = tempfile.mkdtemp(prefix="cornerlop-read-")  # mode 0700: ours alone
+    except OSError as exc:
+        raise CADError(f"reading {path!r} needs a temporary folder: {exc}") from exc
     try:
         result = _run_child(path, ext, folder, timeout, check)
         if not result["ok"]:
@@ -134,7 +137,7 @@ def _run_child(path, ext, folder, timeout, check):
     died = start(path, ext, folder, limit, cpu, check)
     if died == "timeout":
         raise CADError(f"cannot read {kind} file {path!r}: OCC's reader did not finish in "
-                       f"{timeout:g} s (killed; the file is corrupt, or pass a larger timeout)")
+                       f"{timeout:g} s (killed; the file is corrupt, or allow more time: timeout=, --read-timeout)")
     try:
         with open(os.path.join(folder, _read_child.RESULT)) as f:
             return json.load(f)
@@ -147,7 +150,10 @@ def _run_child(path, ext, folder, timeout, check):
 
 def _fork(path, ext, folder, timeout, cpu, check):
     """Read in a forked child; None when it exited, else 'timeout' or the signal that killed it."""
-    pid = os.fork()
+    try:
+        pid = os.fork()
+    except OSError as exc:
+        raise CADError(f"cannot start a process to read {path!r}: {exc}") from exc
     if pid == 0:  # pragma: no cover - the child (coverage cannot follow it)
         _read_child.child(path, ext, folder, cpu, check)
     deadline = None if timeout is None else time.monotonic() + timeout
@@ -174,8 +180,11 @@ def _spawn(path, ext, folder, timeout, cpu, check):
             "m.main(sys.argv[1:])")
     argv = [sys.executable, "-c", code, path, ext, folder, "none" if cpu is None else repr(cpu),
             "1" if check else "0"]
-    proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    try:
+        proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    except OSError as exc:
+        raise CADError(f"cannot start a process to read {path!r}: {exc}") from exc
     try:
         status = proc.wait(timeout=timeout)
     except subprocess.TimeoutExpired:
