@@ -26,15 +26,26 @@ NAMED = dict(
     boundary_groups={"outer": np.array([0, 1, 2, 3, 4, 5]), "hole": np.array([6]), "walls": np.array([6, 0])},
     region_groups={"steel": np.array([0])},
 )
-#: the physical groups the layout rule of io/groups.py promises, written out by hand
-GROUPS_DEFAULT = {(2, 1): "left", (2, 2): "right", **{(1, s + 1): f"edge_{s + 1}" for s in range(8)}}
-GROUPS_NAMED = {(2, 1): "steel", (2, 3): "right", (1, 1): "outer", (1, 2): "hole", (1, 3): "walls", (1, 11): "edge_8"}
+#: the same groups without the overlap ("walls" shares CAD edges 0 and 6), which MSH 2.2 refuses
+DISJOINT = dict(boundary_groups={"outer": np.array([0, 1, 2, 3, 4, 5]), "hole": np.array([6])},
+                region_groups={"steel": np.array([0])})
+#: the physical groups the layout rule of io/groups.py promises, written out by hand: tags unique
+#: across dimensions, the edge groups numbered after the largest region tag (2, or 3 when named)
+GROUPS_DEFAULT = {(2, 1): "left", (2, 2): "right", **{(1, s + 3): f"edge_{s + 1}" for s in range(8)}}
+GROUPS_NAMED = {(2, 1): "steel", (2, 3): "right", (1, 4): "outer", (1, 5): "hole", (1, 6): "walls", (1, 14): "edge_8"}
+GROUPS_DISJOINT = {(2, 1): "steel", (2, 3): "right", (1, 4): "outer", (1, 5): "hole", (1, 13): "edge_8"}
 #: group -> regions / CAD edges it holds (by the same rule)
-MEMBERS_DEFAULT = {**{(2, r + 1): {r} for r in range(2)}, **{(1, s + 1): {s} for s in range(8)}}
-MEMBERS_NAMED = {(2, 1): {0}, (2, 3): {1}, (1, 1): {0, 1, 2, 3, 4, 5}, (1, 2): {6}, (1, 3): {0, 6}, (1, 11): {7}}
+MEMBERS_DEFAULT = {**{(2, r + 1): {r} for r in range(2)}, **{(1, s + 3): {s} for s in range(8)}}
+MEMBERS_NAMED = {(2, 1): {0}, (2, 3): {1}, (1, 4): {0, 1, 2, 3, 4, 5}, (1, 5): {6}, (1, 6): {0, 6}, (1, 14): {7}}
+MEMBERS_DISJOINT = {(2, 1): {0}, (2, 3): {1}, (1, 4): {0, 1, 2, 3, 4, 5}, (1, 5): {6}, (1, 13): {7}}
 
 
 def square_with_hole(h=0.125, named=False):
+    """``named``: False (default groups), True (named, overlapping) or "disjoint"."""
+    return _square_with_hole(h, {False: {}, True: NAMED, "disjoint": DISJOINT}[named])
+
+
+def _square_with_hole(h, groups):
     """[0, 2] x [0, 1] minus the hole [0.25, 0.75]^2, regions x < 1 and x > 1, 11 curves."""
     xs, ys = np.arange(0, 2 + h / 2, h), np.arange(0, 1 + h / 2, h)
     p = np.stack(np.meshgrid(xs, ys), -1).reshape(-1, 2)
@@ -70,8 +81,8 @@ def square_with_hole(h=0.125, named=False):
     corners = [int(np.flatnonzero(np.all(np.isclose(p, q), 1))[0]) for q in [(0, 0), (2, 0)]]
     edges = np.array(edges, np.int64)
     m = Mesh(points=p, triangles=t, regions=regions, edges=edges, edge_curve=np.array(curve, np.int64),
-                edge_param=rng.uniform(0, 1, (len(edges), 2)), curve_source=CURVE_SOURCE.copy(),
-                region_names=["left", "right"], **(NAMED if named else {}), lopped=np.array(corners),
+                edge_param=np.sort(rng.uniform(0, 1, (len(edges), 2)), 1), curve_source=CURVE_SOURCE.copy(),
+                region_names=["left", "right"], **groups, lopped=np.array(corners),
                 ball_radius=np.array([0.1, 0.15]), n_input=12, min_angle=20.0,
                 plane=(np.array([0.0, 1.0, 0.0]), np.array([1.0, 0, 0]), np.array([0, 0, 1.0])),
                 stats={"ball_splits": 3, "curve_splits": np.int64(7)})
@@ -89,13 +100,26 @@ def named_mesh():
     return square_with_hole(named=True)
 
 
-@pytest.fixture(params=[False, True], ids=["default_groups", "named_groups"])
+@pytest.fixture(params=[False, True, "disjoint"], ids=["default_groups", "named_groups", "disjoint_groups"])
 def any_mesh(request):
     return square_with_hole(named=request.param)
 
 
 def expected_groups(m):
-    return (GROUPS_NAMED, MEMBERS_NAMED) if m.region_groups else (GROUPS_DEFAULT, MEMBERS_DEFAULT)
+    if not m.region_groups:
+        return GROUPS_DEFAULT, MEMBERS_DEFAULT
+    return (GROUPS_NAMED, MEMBERS_NAMED) if "walls" in m.boundary_groups else (GROUPS_DISJOINT, MEMBERS_DISJOINT)
+
+
+def refused_in_22(m, path, version, **options):
+    """MSH 2.2 cannot give an element two physical groups: the overlapping groups are refused
+    with an InputError that points to 4.1 (and no file is left behind). True when refused."""
+    if version != "2.2" or "walls" not in m.boundary_groups:
+        return False
+    with pytest.raises(InputError, match=r"'outer', 'walls'.*version='4.1'"):
+        write_msh(m, path, version=version, **options)
+    assert not os.path.exists(path)
+    return True
 
 
 def check_invariants(m):
@@ -131,6 +155,8 @@ def same_groups(a, b):
 def test_msh_round_trip_with_metadata(any_mesh, tmp_path, version, binary):
     m = any_mesh
     path = tmp_path / "m.msh"
+    if refused_in_22(m, path, version, binary=binary):
+        return
     write(m, path, version=version, binary=binary)
     r = read(path)
     check_invariants(r)
@@ -149,6 +175,8 @@ def test_msh_round_trip_from_groups_only(any_mesh, tmp_path, version, binary):
     """Without $CornerlopMesh the groups are rebuilt from the physical groups alone."""
     m = any_mesh
     path = tmp_path / "m.msh"
+    if refused_in_22(m, path, version, binary=binary, metadata=False):
+        return
     write_msh(m, path, version=version, binary=binary, metadata=False)
     assert b"CornerlopMesh" not in path.read_bytes()
     r = read_msh(path)
@@ -180,6 +208,8 @@ def _gmsh_model(path):
 def test_gmsh_reads_our_msh(any_mesh, tmp_path, version, binary):
     m = any_mesh
     path = tmp_path / "m.msh"
+    if refused_in_22(m, path, version, binary=binary):
+        return
     write(m, path, version=version, binary=binary)
     gmsh, complaints = _gmsh_model(path)
     try:
@@ -409,11 +439,20 @@ def random_meshes(draw):
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(m=random_meshes(), variant=st.sampled_from(VARIANTS), metadata=st.booleans())
 def test_random_msh_round_trip(tmp_path, m, variant, metadata):
+    from cad_cornerlop.io.groups import physical_groups
+
     path = tmp_path / "r.msh"
+    ents = [e for g in physical_groups(m) for e in ((g[0], x) for x in g[3])]
+    if variant[0] == "2.2" and len(ents) > len(set(ents)):  # an entity in two groups
+        with pytest.raises(InputError, match="4.1"):
+            write_msh(m, path, version=variant[0], binary=variant[1], metadata=metadata)
+        return
     write_msh(m, path, version=variant[0], binary=variant[1], metadata=metadata)
     r = read_msh(path)
     assert np.array_equal(r.points, m.points) and np.array_equal(r.triangles, m.triangles)
-    assert np.array_equal(r.regions, m.regions) and np.array_equal(r.edges, m.edges)
+    # the file's lines run with the domain on the left; the metadata turns them back
+    assert np.array_equal(r.regions, m.regions)
+    assert np.array_equal(r.edges, m.edges if metadata else domain_left_edges(m))
     assert np.array_equal(sources_of(r), sources_of(m))
     present = set(sources_of(m).tolist())
     for name, ids in m.boundary_groups.items():  # groups keep the CAD edges the mesh has
@@ -423,6 +462,21 @@ def test_random_msh_round_trip(tmp_path, m, variant, metadata):
         again = tmp_path / "again.msh"
         write_msh(r, again, version=variant[0], binary=variant[1], metadata=False)
         assert again.read_bytes() == path.read_bytes()
+
+
+def domain_left_edges(m):
+    """``m.edges`` turned, by a rule written out here, so that a triangle is on the left of each
+    boundary edge and the lower region on the left of each interface."""
+    left = {}
+    for t, r in zip(m.triangles[:, :3].tolist(), m.regions.tolist()):
+        for k in range(3):
+            left[(t[k], t[(k + 1) % 3])] = r
+    out = m.edges.copy()
+    for i, (a, b) in enumerate(m.edges[:, :2].tolist()):
+        la, lb = left.get((a, b)), left.get((b, a))
+        if (la is None and lb is not None) or (la is not None and lb is not None and lb < la):
+            out[i, 0], out[i, 1] = b, a
+    return out
 
 
 # -- pyvista ----------------------------------------------------------------------------------

@@ -12,17 +12,21 @@ Entities (gmsh's "elementary" entities)
 - 0D entities only in the MSH 4.1 ``$Entities`` section (``io/msh.py``), for the vertices where
   CAD edges end; they carry no elements and no groups.
 
-Physical groups, per dimension (2: regions, 1: CAD edges)
---------------------------------------------------------
-1. The user-named groups (``region_groups`` for dimension 2, ``boundary_groups`` for dimension 1)
-   come first, tags ``1 .. k`` in dict insertion order.
+Physical groups (2: regions, then 1: CAD edges), tags unique across dimensions
+-----------------------------------------------------------------------------
+1. Per dimension, the user-named groups (``region_groups`` for dimension 2, ``boundary_groups``
+   for dimension 1) come first, local numbers ``1 .. k`` in dict insertion order.
 2. Every entity ``e`` (tag ``e + 1``) that no named group contains then gets a default group of its
-   own, tag ``k + e + 1``, named ``region_names[e]`` (or ``"region_{e+1}"``) for regions and
-   ``"edge_{e+1}"`` for CAD edges.
+   own, local number ``k + e + 1``, named ``region_names[e]`` (or ``"region_{e+1}"``) for regions
+   and ``"edge_{e+1}"`` for CAD edges.
+3. The dimension-2 groups keep their local numbers as tags; the dimension-1 tags are their local
+   numbers plus ``offset``, the largest dimension-2 tag. No tag names two groups, as gmsh
+   numbers them: readers that look a name up by tag alone (scikit-fem, NGSolve, Medit refs) cannot
+   confuse an edge group with a region.
 
-So without named groups the default layout is group tag = entity tag (region ``r`` -> ``r + 1``,
-CAD edge ``s`` -> ``s + 1``), and every element lies in at least one group (gmsh drops elements
-outside all physical groups when it saves). :func:`names_from_groups` inverts the rule.
+So without named groups region ``r`` is group ``r + 1`` and CAD edge ``s`` is group ``R + s + 1``
+(R regions), and every element lies in at least one group (gmsh drops elements outside all
+physical groups when it saves). :func:`names_from_groups` inverts the rule.
 """
 
 from __future__ import annotations
@@ -33,7 +37,8 @@ from ..errors import InputError
 
 
 def check_mesh(mesh):
-    """Raise :class:`InputError` unless the arrays of ``mesh`` have the documented shapes."""
+    """Raise :class:`InputError` unless the arrays of ``mesh`` have the documented shapes:
+    triangles ``(m, 3)`` with edges ``(E, 2)``, or second order ``(m, 6)`` with ``(E, 3)``."""
     pts = np.asarray(mesh.points)
     tri = np.asarray(mesh.triangles)
     edges = np.asarray(mesh.edges)
@@ -42,11 +47,14 @@ def check_mesh(mesh):
         raise InputError(f"mesh.points must have shape (n, 2), not {pts.shape}")
     if not np.all(np.isfinite(pts)):
         raise InputError("mesh.points has non-finite coordinates")
-    for name, arr, k in (("triangles", tri, 3), ("edges", edges, 2)):
+    order = 2 if tri.ndim == 2 and tri.shape[1] == 6 else 1
+    for name, arr, k in (("triangles", tri, (3, 6)), ("edges", edges, (order + 1,))):
         if arr.size == 0:
             continue
-        if arr.ndim != 2 or arr.shape[1] != k:
-            raise InputError(f"mesh.{name} must have shape (m, {k}), not {arr.shape}")
+        if arr.ndim != 2 or arr.shape[1] not in k:
+            want = " or ".join(f"(m, {j})" for j in k)
+            raise InputError(f"mesh.{name} must have shape {want}, not {arr.shape}"
+                             + (" (second-order triangles need 3-node edges)" if name == "edges" and order == 2 else ""))
         if arr.min() < 0 or arr.max() >= n:
             raise InputError(f"mesh.{name} refers to vertices outside 0..{n - 1}")
     if len(np.asarray(mesh.regions)) != len(tri):
@@ -59,6 +67,7 @@ def check_mesh(mesh):
         raise InputError(
             f"mesh.edge_curve has {len(np.asarray(mesh.edge_curve))} entries for {len(edges)} edges"
         )
+    return order
 
 
 def edge_sources(mesh) -> np.ndarray:
@@ -81,8 +90,9 @@ def n_regions(mesh) -> int:
     return max(len(mesh.region_names), top, 1)
 
 
-def _layout(dim, named, entities, default_name):
-    """Groups of one dimension: ``named`` first, then a default group per uncovered entity."""
+def _layout(dim, named, entities, default_name, offset=0):
+    """Groups of one dimension: ``named`` first, then a default group per uncovered entity;
+    tags are the local numbers plus ``offset``."""
     groups = []
     covered = set()
     present = set(int(e) for e in entities)
@@ -90,11 +100,16 @@ def _layout(dim, named, entities, default_name):
         ids = [int(i) for i in np.atleast_1d(np.asarray(ids, dtype=np.int64))]
         ents = sorted(set(i for i in ids if i in present))
         covered.update(ents)
-        groups.append((dim, tag, str(name), [e + 1 for e in ents]))
+        groups.append((dim, offset + tag, str(name), [e + 1 for e in ents]))
     k = len(named)
     for e in sorted(present - covered):
-        groups.append((dim, k + e + 1, default_name(e), [e + 1]))
+        groups.append((dim, offset + k + e + 1, default_name(e), [e + 1]))
     return groups
+
+
+def tag_offset(groups) -> int:
+    """The dimension-1 tag offset: the largest dimension-2 physical tag (0 without any)."""
+    return max((g[1] for g in groups if g[0] == 2), default=0)
 
 
 def physical_groups(mesh) -> list:
@@ -107,7 +122,8 @@ def physical_groups(mesh) -> list:
     Returns
     -------
     list of (int, int, str, list of int)
-        Dimension 2 groups first, then dimension 1, each sorted by tag; ``entity_tags`` are the
+        Dimension 2 groups first, then dimension 1, each sorted by tag, no tag used twice
+        (see the module docstring); ``entity_tags`` are the
         entity tags (region + 1, source + 1) the group contains. A named group that refers only
         to CAD edges absent from the mesh keeps its tag and has no entities.
 
@@ -118,7 +134,7 @@ def physical_groups(mesh) -> list:
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]),
     ...          edges=np.array([[0, 1]]), edge_curve=np.array([0]), curve_source=np.array([3]))
     >>> physical_groups(m)
-    [(2, 1, 'region_1', [1]), (1, 4, 'edge_4', [4])]
+    [(2, 1, 'region_1', [1]), (1, 5, 'edge_4', [4])]
     """
     nreg = n_regions(mesh)
     for name, ids in mesh.region_groups.items():
@@ -133,9 +149,9 @@ def physical_groups(mesh) -> list:
     sources = np.unique(edge_sources(mesh))
     if len(sources) and sources.min() < 0:
         raise InputError("curve_source has negative CAD edge ids")
-    return _layout(2, mesh.region_groups, range(nreg), region_name) + _layout(
-        1, mesh.boundary_groups, sources, lambda s: f"edge_{s + 1}"
-    )
+    regions = _layout(2, mesh.region_groups, range(nreg), region_name)
+    return regions + _layout(1, mesh.boundary_groups, sources, lambda s: f"edge_{s + 1}",
+                             tag_offset(regions))
 
 
 def entity_physicals(groups) -> dict:
@@ -197,6 +213,79 @@ def names_from_groups(groups, n_regions):
     ``region_names``, which writes the same file again.
     """
     default2, region_groups = _invert([g for g in groups if g[0] == 2])
-    _, boundary_groups = _invert([g for g in groups if g[0] == 1], lambda s: f"edge_{s + 1}")
+    offset = tag_offset(groups)
+    _, boundary_groups = _invert([(d, t - offset, name, ents) for d, t, name, ents in groups if d == 1],
+                                 lambda s: f"edge_{s + 1}")
     region_names = [default2.get(r, f"region_{r + 1}") for r in range(n_regions)]
     return region_names, region_groups, boundary_groups
+
+
+def refuse_overlaps(groups, version):
+    """Raise :class:`InputError` if an entity lies in two physical groups (MSH 2.2, one physical
+    tag per element, cannot say so: gmsh repeats the element per group, NGSolve then keeps the
+    first name and counts the edge twice)."""
+    names = {}
+    for dim, _, name, ents in groups:
+        for e in ents:
+            names.setdefault((dim, e), []).append(name)
+    for (dim, e), ns in names.items():
+        if len(ns) > 1:
+            what = f"region {e - 1}" if dim == 2 else f"CAD edge {e - 1}"
+            raise InputError(
+                f"{what} is in {len(ns)} physical groups ({', '.join(map(repr, ns))}): MSH {version} "
+                "gives each element one physical tag, so readers would keep one name and count the "
+                "element twice; write version='4.1' (any number of groups per entity) or make the "
+                "groups disjoint")
+
+
+def _as_2d(a, k):
+    """``a`` as a 2D int64 array (an empty one of any shape as ``(0, k)``)."""
+    a = np.asarray(a, np.int64)
+    return a if a.ndim == 2 else a.reshape(-1, k)
+
+
+def edge_sides(mesh):
+    """The region on the left and on the right of every edge of ``mesh``, ``(E, 2) int64``.
+
+    The left region is that of the triangle having the directed edge ``edges[e, 0] ->
+    edges[e, 1]`` as a counter-clockwise side, the right one that of the triangle with the
+    reverse side; ``-1`` where there is no triangle (outside the domain).
+    """
+    tri = _as_2d(mesh.triangles, 3)[:, :3]
+    reg = np.asarray(mesh.regions, np.int64)
+    edges = _as_2d(mesh.edges, 2)[:, :2]
+    n = len(mesh.points)
+    out = np.full((len(edges), 2), -1, np.int64)
+    if not len(tri) or not len(edges):
+        return out
+    key = np.concatenate([tri[:, i] * n + tri[:, (i + 1) % 3] for i in range(3)])
+    order = np.argsort(key)
+    key, owner = key[order], np.tile(np.arange(len(tri)), 3)[order]
+    for side, (a, b) in enumerate(((edges[:, 0], edges[:, 1]), (edges[:, 1], edges[:, 0]))):
+        k = a * n + b
+        i = np.minimum(np.searchsorted(key, k), len(key) - 1)
+        hit = key[i] == k
+        out[hit, side] = reg[owner[i[hit]]]
+    return out
+
+
+def domain_left(mesh) -> np.ndarray:
+    """Which edges the writers reverse, ``(E,) bool``, so that every line has its domain on the left.
+
+    The rule every file follows: a boundary line (a triangle on one side only) runs with the
+    domain on its left, so its outward normal is its right-hand side, ``(dy, -dx)``; an
+    interface line (triangles on both sides) has the lower region id on its left. A line with
+    the same region on both sides (a curve inside one region) or none keeps its direction.
+    ``mesh.edges`` itself stays oriented along the curve parameters.
+    """
+    left, right = edge_sides(mesh).T
+    return ((left < 0) & (right >= 0)) | ((left >= 0) & (right >= 0) & (right < left))
+
+
+def oriented_edges(mesh):
+    """``mesh.edges`` with the lines :func:`domain_left` names reversed (end nodes swapped; a
+    midpoint node stays last), and that mask."""
+    edges = _as_2d(mesh.edges, 2).copy()
+    flip = domain_left(mesh)
+    edges[flip, 0], edges[flip, 1] = edges[flip, 1], edges[flip, 0].copy()
+    return edges, flip

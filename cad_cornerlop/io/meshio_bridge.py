@@ -2,19 +2,25 @@
 (``.med``, Salome / code_aster), Wavefront ``.obj``.
 
 Cells are two meshio blocks per file, ``line`` (the marked edges, ``mesh.edges``) and
-``triangle``, in that order, with integer cell data (``-1`` where a field does not apply):
+``triangle``, in that order (``line3`` and ``triangle6`` for a second-order mesh, meshio's and
+VTK's node order being gmsh's), with integer cell data (``-1`` where a field does not apply).
+Lines run with their domain on the left, interfaces with the lower region on the left
+(:func:`cad_cornerlop.io.groups.domain_left`); ``edge_t0`` / ``edge_t1`` follow the line's
+nodes, so a line with ``edge_t0 > edge_t1`` was reversed and :func:`read_meshio` turns it back.
 
 - ``region``: region id of each triangle (``-1`` on lines);
 - ``marker``: CAD edge (source) id of each line (``-1`` on triangles);
 - ``curve``: input curve id of each line, ``edge_curve`` (``-1`` on triangles);
 - ``edge_t0``, ``edge_t1``: curve parameters of each line's end points (``edge_param``), when
   the mesh has them (NaN on triangles);
-- ``gmsh:physical`` / ``gmsh:geometrical``: the first physical group and the entity tag of
-  :mod:`cad_cornerlop.io.groups`, as meshio's own gmsh reader names them, so a later
-  ``meshio convert`` to ``.msh`` keeps the groups.
+- ``gmsh:physical`` / ``gmsh:geometrical``: the tag of the first physical group of the cell's
+  entity and the entity tag (:mod:`cad_cornerlop.io.groups`), under meshio's own names. The
+  group names are not in these files: a ``meshio convert`` of them to ``.msh`` (meshio 5.3)
+  keeps the tags but loses the names. Write ``.msh`` with :func:`cad_cornerlop.io.write`.
 
-Medit keeps one integer per cell only, ``medit:ref`` = entity tag (region + 1 for triangles,
-CAD edge + 1 for lines). Wavefront ``.obj`` holds triangles only (no lines, no data). MED keeps
+Medit (``Dimension 2``: x, y only) keeps one integer per cell, ``medit:ref``, unique across
+dimensions: region + 1 for triangles, ``R + s + 1`` for the lines of CAD edge s (R = the number
+of regions that have triangles, the largest triangle ref). Wavefront ``.obj`` holds triangles only (no lines, no data). MED keeps
 the fields above and the named groups, as MED element families: the triangles of region r are
 family ``-(r + 1)``, the lines of CAD edge s family ``-(R + s + 1)`` (R regions), and each family
 lists the physical groups (:mod:`cad_cornerlop.io.groups`) its entity belongs to, so Salome and
@@ -55,9 +61,10 @@ def to_meshio(mesh):
     """
     import meshio
 
-    _groups.check_mesh(mesh)
-    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3)
-    edges = np.asarray(mesh.edges, np.int64).reshape(-1, 2)
+    order = _groups.check_mesh(mesh)
+    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3 * order)
+    edges, flipped = _groups.oriented_edges(mesh)
+    edges = edges.reshape(-1, order + 1)
     reg = np.asarray(mesh.regions, np.int64)
     src = _groups.edge_sources(mesh)
     curve = np.asarray(mesh.edge_curve, np.int64)
@@ -76,10 +83,12 @@ def to_meshio(mesh):
     }
     param = getattr(mesh, "edge_param", None)
     if param is not None:
-        param = np.asarray(param, np.float64).reshape(-1, 2)
+        param = np.asarray(param, np.float64).reshape(-1, 2).copy()
+        param[flipped] = param[flipped][:, ::-1]
         data["edge_t0"] = [param[:, 0], np.full(nt, np.nan)]  # scalars: VTK pads 2-vectors to 3
         data["edge_t1"] = [param[:, 1], np.full(nt, np.nan)]
-    return meshio.Mesh(xyz, [("line", edges), ("triangle", tri)], cell_data=data)
+    kinds = ("line", "triangle") if order == 1 else ("line3", "triangle6")
+    return meshio.Mesh(xyz, [(kinds[0], edges), (kinds[1], tri)], cell_data=data)
 
 
 def write_meshio(mesh, path, **options):
@@ -97,8 +106,10 @@ def write_meshio(mesh, path, **options):
     ext = _extension(path)
     fmt = FORMATS[ext][0]
     m = to_meshio(mesh)
-    if fmt == "medit":
-        m.cell_data = {"medit:ref": m.cell_data["gmsh:geometrical"]}
+    if fmt == "medit":  # 2D points: meshio writes "Dimension" from their number of columns
+        n_reg = int(np.asarray(mesh.regions).max(initial=-1)) + 1
+        line_ref, tri_ref = m.cell_data["gmsh:geometrical"]
+        m = meshio.Mesh(m.points[:, :2], m.cells, cell_data={"medit:ref": [line_ref + n_reg, tri_ref]})
     elif fmt == "med":
         _med_families(mesh, m)
     elif fmt == "obj":
@@ -107,12 +118,15 @@ def write_meshio(mesh, path, **options):
     if len(keep) < len(m.cells):  # VTK / XDMF writers and its MED reader fail on empty blocks
         m.cells = [m.cells[i] for i in keep]
         m.cell_data = {k: [v[i] for i in keep] for k, v in m.cell_data.items()}
-    try:
-        meshio.write(path, m, file_format=fmt, **options)
-    except OSError as exc:
-        raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
-    except TypeError as exc:
-        raise FormatError(f"bad option for {ext} files {sorted(options)}: {exc}") from exc
+    from .atomic import replacing_files
+
+    with replacing_files(path) as tmp:  # XDMF writes an .h5 beside it: move both
+        try:
+            meshio.write(tmp, m, file_format=fmt, **options)
+        except OSError as exc:
+            raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
+        except TypeError as exc:
+            raise FormatError(f"bad option for {ext} files {sorted(options)}: {exc}") from exc
 
 
 def _med_families(mesh, m):
@@ -183,14 +197,21 @@ def read_meshio(path) -> Mesh:
     except Exception as exc:  # meshio raises its own ReadError and assorted parse errors
         raise FormatError(f"cannot read {str(path)!r} with meshio: {exc}") from exc
     points = np.ascontiguousarray(m.points[:, :2], np.float64)
-    tri = [b.data for b in m.cells if b.type == "triangle"]
-    lines = [b.data for b in m.cells if b.type == "line"]
-    tri = np.concatenate(tri).astype(np.int64) if tri else np.zeros((0, 3), np.int64)
-    edges = np.concatenate(lines).astype(np.int64) if lines else np.zeros((0, 2), np.int64)
+    quadratic = any(b.type == "triangle6" for b in m.cells)
+    tkind, lkind = ("triangle6", "line3") if quadratic else ("triangle", "line")
+    if quadratic and any(b.type in ("triangle", "line") for b in m.cells):
+        raise FormatError(f"{str(path)!r}: first- and second-order cells mixed")
+    tri = [b.data for b in m.cells if b.type == tkind]
+    lines = [b.data for b in m.cells if b.type == lkind]
+    k = 2 if quadratic else 1
+    tri = np.concatenate(tri).astype(np.int64) if tri else np.zeros((0, 3 * k), np.int64)
+    edges = np.concatenate(lines).astype(np.int64) if lines else np.zeros((0, k + 1), np.int64)
     fall = [("gmsh:geometrical", -1), ("medit:ref", -1)]
-    regions = _cell_field(m, [("region", 0)] + fall, "triangle", len(tri), 0)
-    src = _cell_field(m, [("marker", 0)] + fall, "line", len(edges), 0)
-    curve = _cell_field(m, [("curve", 0)], "line", len(edges), -1)
+    regions = _cell_field(m, [("region", 0)] + fall, tkind, len(tri), 0)
+    n_reg = int(regions.max(initial=-1)) + 1  # Medit line refs start after the regions
+    src = _cell_field(m, [("marker", 0), ("gmsh:geometrical", -1), ("medit:ref", -1 - n_reg)],
+                      lkind, len(edges), 0)
+    curve = _cell_field(m, [("curve", 0)], lkind, len(edges), -1)
     if len(curve) and curve.min() >= 0:
         curve_source = np.zeros(curve.max() + 1, np.int64)
         curve_source[curve] = src
@@ -198,9 +219,12 @@ def read_meshio(path) -> Mesh:
         curve_source, curve = np.unique(src, return_inverse=True)
     param = None
     if "edge_t0" in m.cell_data and "edge_t1" in m.cell_data and lines:
-        blocks = [i for i, b in enumerate(m.cells) if b.type == "line"]
+        blocks = [i for i, b in enumerate(m.cells) if b.type == lkind]
         param = np.column_stack(
             [np.concatenate([np.asarray(m.cell_data[k][i], float) for i in blocks]) for k in ("edge_t0", "edge_t1")]
         )
+        flip = param[:, 0] > param[:, 1]  # reversed for the file (domain left): turn back
+        edges[flip, 0], edges[flip, 1] = edges[flip, 1], edges[flip, 0].copy()
+        param[flip] = param[flip][:, ::-1]
     return Mesh(points=points, triangles=tri, regions=regions, edges=edges, edge_param=param,
                 edge_curve=curve.astype(np.int64), curve_source=curve_source.astype(np.int64))

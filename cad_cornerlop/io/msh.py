@@ -31,20 +31,27 @@ from ..errors import FormatError
 from ..mesh import Mesh
 from . import groups as _groups
 
-_NODES_PER_TYPE = {1: 2, 2: 3, 15: 1}  # 2-node line, 3-node triangle, 1-node point
-_TRI, _LINE = 2, 1
+#: gmsh element types: 2-node line, 3-node triangle, 3-node line, 6-node triangle, 1-node point
+_NODES_PER_TYPE = {1: 2, 2: 3, 8: 3, 9: 6, 15: 1}
+_LINE_OF_ORDER, _TRI_OF_ORDER = {1: 1, 2: 8}, {1: 2, 2: 9}
 
 
 # ------------------------------------------------------------------------------------------
 # the layout: entities, node classification, bounding boxes
 # ------------------------------------------------------------------------------------------
 def _layout(mesh):
-    """Everything both format versions need, computed once from the mesh."""
-    _groups.check_mesh(mesh)
+    """Everything both format versions need, computed once from the mesh.
+
+    The lines are written with their domain on the left (:func:`groups.oriented_edges`); a
+    second-order mesh has ``(m, 6)`` triangles and ``(E, 3)`` lines, the midpoint nodes of the
+    lines on the CAD edge's entity, the others on the region's surface.
+    """
+    order = _groups.check_mesh(mesh)
     pts = np.asarray(mesh.points, np.float64)
-    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3)
+    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3 * order)
     reg = np.asarray(mesh.regions, np.int64)
-    edges = np.asarray(mesh.edges, np.int64).reshape(-1, 2)
+    edges, flipped = _groups.oriented_edges(mesh)
+    edges = edges.reshape(-1, order + 1)
     src = _groups.edge_sources(mesh)
     n, nreg = len(pts), _groups.n_regions(mesh)
     groups = _groups.physical_groups(mesh)
@@ -56,44 +63,59 @@ def _layout(mesh):
     node_ent = np.zeros(n, np.int64)  # entity index (region, source, or 0D ordinal)
     if len(tri):
         big = np.full(n, nreg, np.int64)
-        np.minimum.at(big, tri.ravel(), np.repeat(reg, 3))
+        np.minimum.at(big, tri.ravel(), np.repeat(reg, tri.shape[1]))
         node_ent = np.where(big == nreg, 0, big)
+    corner = np.zeros(n, bool)
     if len(edges):
+        node_dim[edges.ravel()] = 1
+        node_ent[edges.ravel()] = np.repeat(src, edges.shape[1])
         vs = np.concatenate([edges[:, 0], edges[:, 1]])
         ss = np.concatenate([src, src])
         pair = np.unique(np.stack([vs, ss], 1), axis=0)
         n_src = np.bincount(pair[:, 0], minlength=n)
         degree = np.bincount(vs, minlength=n)  # degree counted over all sources
-        node_dim[vs] = 1
         node_ent[pair[:, 0]] = pair[:, 1]
         corner = (n_src > 1) | ((n_src == 1) & (degree != 2))
-        node_dim[corner] = 0
+        # a closed CAD edge (a loop touching nothing) gets its first line's start as its point
+        # entity, as gmsh gives a circle its start point: without one, gmsh's createGeometry()
+        # fails ("Could not create geometry of discrete curve") and optimize() does nothing
+        for s in sources:
+            first = np.flatnonzero(src == s)[0]
+            if not corner[edges[src == s, :2]].any():
+                corner[edges[first, 0]] = True
+    node_dim[corner] = 0
     corners = np.flatnonzero(node_dim == 0)
     ptag = np.zeros(n, np.int64)
     ptag[corners] = np.arange(1, len(corners) + 1)
     node_ent[corners] = np.arange(len(corners))
 
-    # bounding entities with gmsh's sign convention (negative: the entity's end, or reversed)
+    # bounding entities with gmsh's sign convention (negative: the entity's end, or reversed);
+    # a closed curve is bounded by its point twice, "2 p -p", as gmsh writes a circle
     curve_bound = {}
     for s in sources:
-        es = edges[src == s]
-        starts = set(es[:, 0].tolist())
-        ends = [int(v) for v in np.unique(es) if node_dim[v] == 0]
-        curve_bound[int(s)] = [int(ptag[v]) * (1 if v in starts else -1) for v in ends]
+        es = edges[src == s, :2]
+        starts, ends = set(es[:, 0].tolist()), set(es[:, 1].tolist())
+        ends_of = [int(v) for v in np.unique(es) if node_dim[v] == 0]
+        if len(ends_of) == 1 and ends_of[0] in starts and ends_of[0] in ends:  # a loop
+            curve_bound[int(s)] = [int(ptag[ends_of[0]]), -int(ptag[ends_of[0]])]
+            continue
+        curve_bound[int(s)] = [int(ptag[v]) if v in starts else -int(ptag[v])
+                               for v in ends_of if (v in starts) != (v in ends)]
     # surface boundary: the CAD edges along each region, signed by majority orientation
     # (positive when the region lies to the left of the edge, i.e. the edge runs CCW around it)
     surf_bound = {r: {} for r in range(nreg)}
     if len(tri) and len(edges):
-        key = np.sort(tri[:, [1, 2, 0]].ravel() * n + tri[:, [2, 0, 1]].ravel())
-        owner = np.argsort(tri[:, [1, 2, 0]].ravel() * n + tri[:, [2, 0, 1]].ravel()) // 3
+        t3 = tri[:, :3]
+        dk = t3[:, [1, 2, 0]].ravel() * n + t3[:, [2, 0, 1]].ravel()
+        key, owner = np.sort(dk), np.argsort(dk) // 3
         for k, sign in ((edges[:, 0] * n + edges[:, 1], 1), (edges[:, 1] * n + edges[:, 0], -1)):
             i = np.minimum(np.searchsorted(key, k), len(key) - 1)
             for e in np.flatnonzero(key[i] == k):
                 votes = surf_bound[int(reg[owner[i[e]]])]
                 votes[int(src[e])] = votes.get(int(src[e]), 0) + sign
-    return dict(pts=pts, tri=tri, reg=reg, edges=edges, src=src, n=n, nreg=nreg, groups=groups,
-                phys=phys, sources=sources, node_dim=node_dim, node_ent=node_ent, corners=corners,
-                curve_bound=curve_bound, surf_bound=surf_bound)
+    return dict(pts=pts, tri=tri, reg=reg, edges=edges, flipped=flipped, src=src, n=n, nreg=nreg,
+                order=order, groups=groups, phys=phys, sources=sources, node_dim=node_dim,
+                node_ent=node_ent, corners=corners, curve_bound=curve_bound, surf_bound=surf_bound)
 
 
 def _bbox(pts):
@@ -171,10 +193,11 @@ def _id_lists(groups):
     return {str(k): np.atleast_1d(np.asarray(v, np.int64)).tolist() for k, v in groups.items()}
 
 
-def _metadata(out, mesh):
+def _metadata(out, mesh, flipped):
     param = getattr(mesh, "edge_param", None)
     meta = {
         "format": "cad_cornerlop", "version": 1,
+        "flipped": np.flatnonzero(flipped).tolist(),  # lines written reversed (domain left)
         "edge_curve": np.asarray(mesh.edge_curve, np.int64).tolist(),
         "curve_source": np.asarray(mesh.curve_source, np.int64).tolist(),
         "region_names": [str(x) for x in mesh.region_names],
@@ -248,16 +271,21 @@ def _nodes41(out, L):
 
 
 def _element_blocks(L):
-    """Element blocks ``(dim, entity tag, type, element tags, node tags)``: lines, then triangles."""
+    """Element blocks ``(dim, entity tag, type, element tags, node tags)``: lines, then triangles.
+
+    "Line3: 0 1 2 (the midpoint last); Triangle6: 0 1 2 3 4 5, 3 on edge 0-1, 4 on 1-2, 5 on
+    2-0" (the manual's node ordering), which is the order of ``Mesh.triangles`` at order 2.
+    """
     edges, src, tri, reg = L["edges"], L["src"], L["tri"], L["reg"]
+    line, trig = _LINE_OF_ORDER[L["order"]], _TRI_OF_ORDER[L["order"]]
     out = []
     for s in L["sources"]:
         ids = np.flatnonzero(src == s)
-        out.append((1, int(s) + 1, _LINE, ids + 1, edges[ids] + 1))
+        out.append((1, int(s) + 1, line, ids + 1, edges[ids] + 1))
     for r in range(L["nreg"]):
         ids = np.flatnonzero(reg == r)
         if len(ids):
-            out.append((2, r + 1, _TRI, len(edges) + ids + 1, tri[ids] + 1))
+            out.append((2, r + 1, trig, len(edges) + ids + 1, tri[ids] + 1))
     return out
 
 
@@ -298,9 +326,8 @@ def _elements22(out, L):
     #  node-number-list / $EndElements"; "the first tag is the number of the physical entity to
     #  which the element belongs; the second is the number of the elementary model entity".
     # Binary: "header: elm-type (int) num-elm-follow (int) num-tags (int)", then per element
-    # "num-elm (int) tags (ints) nodes (ints)". One physical tag per element: an element whose
-    # entity is in several groups is repeated once per group under the same element number,
-    # which gmsh reads back as one element in several groups (meshio keeps the repeats).
+    # "num-elm (int) tags (ints) nodes (ints)". One physical tag per element: write_msh refuses
+    # meshes where an entity is in several groups (see groups.refuse_overlaps).
     blocks = _element_blocks(L)
     rows = []
     for d, t, typ, tags, nodes in blocks:
@@ -347,6 +374,8 @@ def write_msh(mesh, path, *, version="4.1", binary=False, metadata=True):
     if version not in ("4.1", "2.2"):
         raise FormatError(f"MSH version {version!r} is not supported (use '4.1' or '2.2')")
     L = _layout(mesh)
+    if version == "2.2":
+        _groups.refuse_overlaps(L["groups"], version)
     out = _Out(bool(binary))
     _header(out, version, bool(binary))
     _physical_names(out, L["groups"])
@@ -358,17 +387,22 @@ def write_msh(mesh, path, *, version="4.1", binary=False, metadata=True):
         _nodes22(out, L)
         _elements22(out, L)
     if metadata:
-        _metadata(out, mesh)
+        _metadata(out, mesh, L["flipped"])
     write_bytes(path, b"".join(out.parts))
 
 
 def write_bytes(path, data):
-    """Write ``data`` to ``path``; an OS error becomes a :class:`FormatError` naming the path."""
-    try:
-        with open(path, "wb") as f:
-            f.write(data)
-    except OSError as exc:
-        raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
+    """Write ``data`` to ``path`` atomically: into a temporary file beside it, then renamed over
+    it (``os.replace``), so a crash or Ctrl-C leaves the old file whole. An OS error becomes a
+    :class:`FormatError` naming the path."""
+    from .atomic import replacing
+
+    with replacing(path) as tmp:
+        try:
+            with open(tmp, "wb") as f:
+                f.write(data)
+        except OSError as exc:
+            raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
 
 
 # ------------------------------------------------------------------------------------------
@@ -452,7 +486,8 @@ def _read_elements41(s):
 def _nodes_per(typ, where):
     if int(typ) not in _NODES_PER_TYPE:
         raise FormatError(
-            f"{where}: element type {int(typ)} is not supported (only lines, triangles, points)"
+            f"{where}: element type {int(typ)} is not supported (only points, 2- and 3-node "
+            "lines, 3- and 6-node triangles)"
         )
     return _NODES_PER_TYPE[int(typ)]
 
@@ -611,22 +646,25 @@ def read_msh(path) -> Mesh:
             raise FormatError(f"{where}: an element refers to an undefined node")
         return i
 
+    types = {b[0] for b in sec["elements"]}
+    order = 2 if types & {8, 9} else 1
+    if order == 2 and types & {1, 2}:
+        raise FormatError(f"{where}: first- and second-order elements mixed (types {sorted(types)})")
     cells = {}
-    for typ in (_LINE, _TRI):
+    for dim, typ in ((1, _LINE_OF_ORDER[order]), (2, _TRI_OF_ORDER[order])):
         blocks = [b for b in sec["elements"] if b[0] == typ]
         if not blocks:
-            cells[typ] = (np.zeros(0, np.int64), np.zeros((0, typ + 1), np.int64), np.zeros(0, np.int64))
+            cells[dim] = (np.zeros(0, np.int64), np.zeros((0, _NODES_PER_TYPE[typ]), np.int64))
             continue
         ent, etag, nodes = (np.concatenate([b[k] for b in blocks]) for k in (1, 2, 3))
         ph = None if blocks[0][4] is None else np.concatenate([b[4] for b in blocks])
-        order = np.argsort(etag, kind="stable")
-        keep = order[_unique_first(ent[order], nodes[order])]
-        cells[typ] = (ent[keep], vertex_ids(nodes[keep]), ph)
+        order_ = np.argsort(etag, kind="stable")
+        keep = order_[_unique_first(ent[order_], nodes[order_])]
+        cells[dim] = (ent[keep], vertex_ids(nodes[keep]))
         if ph is not None:  # 2.2: groups from the (physical, elementary) pairs of the elements
-            dim = 1 if typ == _LINE else 2
             for p, e in np.unique(np.column_stack([ph, ent]), axis=0):
                 sec.setdefault("pairs", {}).setdefault((dim, int(p)), set()).add(int(e))
-    (line_ent, edges, _), (tri_ent, triangles, _) = cells[_LINE], cells[_TRI]
+    (line_ent, edges), (tri_ent, triangles) = cells[1], cells[2]
     regions = tri_ent - 1
 
     names = sec.get("names", {})
@@ -651,6 +689,8 @@ def read_msh(path) -> Mesh:
             raise FormatError(
                 f"{where}: $CornerlopMesh has {len(edge_curve)} edge curves for {len(edges)} edges"
             )
+        flip = np.asarray(meta.get("flipped", []), np.int64)  # back along the curve parameters
+        edges[flip, 0], edges[flip, 1] = edges[flip, 1], edges[flip, 0].copy()
         plane, param = meta["plane"], meta.get("edge_param")
         return Mesh(
             points=points, triangles=triangles, regions=regions, edges=edges, edge_curve=edge_curve,
