@@ -64,6 +64,7 @@ def mesh(
     boundaries: dict | None = None,
     regions: dict | None = None,
     progress=None,
+    order: int = 1,
 ):
     """Quality triangular mesh of a face, a sketch or a curve complex, by corner lopping.
 
@@ -114,6 +115,9 @@ def mesh(
         Named physical groups: name to CAD edges / faces (selector results, objects) or ids.
     progress : callable, optional
         ``progress(points, estimate)``, called every ~2% of the estimated point count.
+    order : {1, 2}
+        2: six-node triangles and three-node edges, midpoints of curve edges on the exact
+        curves (see :meth:`Mesh.elevate`).
 
     Returns
     -------
@@ -127,6 +131,8 @@ def mesh(
     >>> bool(m.angles().min() >= 20.7) and m.verify().ok
     True
     """
+    if order not in (1, 2):
+        raise InputError(f"order must be 1 or 2, not {order!r}")
     opts = Options(
         min_angle=PROVEN_MIN_ANGLE if min_angle is None else float(min_angle),
         beta=beta,
@@ -147,6 +153,7 @@ def mesh(
         max_deflection=max_deflection,
     )
     prcc, info = to_prcc(source)
+    from .refine import driver
     from .refine.driver import refine
 
     m = refine(prcc, opts, progress=progress)
@@ -159,6 +166,10 @@ def mesh(
     if regions:
         m.region_groups = {name: _ids(info, objs, "face") for name, objs in regions.items()}
     _check_groups(m)
+    if order == 2:
+        m = m.elevate(2)
+        if driver.CHECK_EVERY_MESH:
+            m.verify()
     return m
 
 

@@ -16,13 +16,17 @@ class Mesh:
     points : (N, 2) float64
         Vertex coordinates. The first ``n_input`` are the input points of the PRCC (after tau
         pre-splitting), in PRCC order.
-    triangles : (M, 3) int64
-        Counter-clockwise vertex ids of the triangles inside the domain.
+    triangles : (M, 3) or (M, 6) int64
+        Counter-clockwise vertex ids of the triangles inside the domain; a second-order mesh
+        (``order=2``, :meth:`elevate`) adds the midpoint nodes of the edges 0-1, 1-2, 2-0
+        (gmsh's node order), numbered after all the vertices.
     regions : (M,) int64
         Region (face) index of each triangle, ``0 .. len(region_names) - 1``.
-    edges : (E, 2) int64
+    edges : (E, 2) or (E, 3) int64
         The mesh edges that lie on input curves (boundaries and interfaces), each oriented
-        along its curve's parameter.
+        along its curve's parameter (the files orient them by the domain instead: see
+        :func:`cad_cornerlop.io.groups.domain_left`); second order: the midpoint node last,
+        on the exact curve.
     edge_curve : (E,) int64
         Index of the input curve (PRCC curve before tau pre-splitting) each edge lies on.
     edge_param : (E, 2) float64 or None
@@ -86,9 +90,34 @@ class Mesh:
     def n_triangles(self) -> int:
         return len(self.triangles)
 
+    @property
+    def order(self) -> int:
+        """1 for 3-node triangles, 2 for 6-node ones."""
+        tri = np.asarray(self.triangles)
+        return 2 if tri.ndim == 2 and tri.shape[1] == 6 else 1
+
+    def vertex_mesh(self) -> "Mesh":
+        """The first-order mesh of the vertices (``self`` when already first order): the
+        midpoint nodes, numbered after the vertices, are dropped."""
+        if self.order == 1:
+            return self
+        from dataclasses import replace
+
+        nv = int(self.triangles[:, :3].max()) + 1 if len(self.triangles) else 0
+        return replace(self, points=self.points[:nv], triangles=self.triangles[:, :3].copy(),
+                       edges=self.edges[:, :2].copy())
+
+    def elevate(self, order: int = 2) -> "Mesh":
+        """The second-order mesh: 6-node triangles, curve-edge midpoints on the exact curves,
+        curved triangles with a doubtful Jacobian straightened and counted
+        (``stats["straightened"]``); see :func:`cad_cornerlop.high_order.elevate`."""
+        from .high_order import elevate
+
+        return elevate(self, order)
+
     def angles(self) -> np.ndarray:
-        """Interior angles of every triangle, ``(M, 3)`` in degrees (angle at each vertex)."""
-        p = self.points[self.triangles]
+        """Interior angles of every (vertex) triangle, ``(M, 3)`` in degrees (angle at each vertex)."""
+        p = self.points[np.asarray(self.triangles)[:, :3]]
         e0 = p[:, 2] - p[:, 1]
         e1 = p[:, 0] - p[:, 2]
         e2 = p[:, 1] - p[:, 0]
@@ -105,13 +134,23 @@ class Mesh:
         (Lemma 6(2)); see :func:`cad_cornerlop.verify.quality`."""
         from .verify import quality
 
-        return quality(self)
+        return quality(self.vertex_mesh())
 
     def verify(self, *, raise_on_error=True):
-        """Check Lemma 6 and the mesh invariants with exact predicates; see :func:`cad_cornerlop.verify.verify`."""
-        from .verify import verify
+        """Check Lemma 6 and the mesh invariants with exact predicates; see :func:`cad_cornerlop.verify.verify`.
 
-        return verify(self, raise_on_error=raise_on_error)
+        A second-order mesh: its :meth:`vertex_mesh`, then the midpoints (on the chords, or on
+        the exact curves at the arc-length midpoint) and the Jacobians
+        (:func:`cad_cornerlop.high_order.check`)."""
+        from .verify import _finish, verify
+
+        if self.order == 1:
+            return verify(self, raise_on_error=raise_on_error)
+        from .high_order import check
+
+        rep = verify(self.vertex_mesh(), raise_on_error=False)
+        check(self, rep)
+        return _finish(rep, raise_on_error)
 
     # -- output, implemented in cad_cornerlop.io ------------------------------------------
     def write(self, path, **options):

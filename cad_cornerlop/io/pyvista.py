@@ -17,7 +17,8 @@ def quality(mesh):
     ``radius_edge`` is the circumradius over the shortest edge, the ratio Delaunay refinement
     bounds (``1 / (2 sin kappa)`` for minimum angle ``kappa``; degenerate triangles give ``inf``).
     """
-    p = np.asarray(mesh.points, np.float64)[np.asarray(mesh.triangles, np.int64).reshape(-1, 3)]
+    tri = np.asarray(mesh.triangles, np.int64)
+    p = np.asarray(mesh.points, np.float64)[tri.reshape(len(tri), -1)[:, :3]]  # the vertices
     lens = np.stack([np.hypot(*(p[:, (i + 2) % 3] - p[:, (i + 1) % 3]).T) for i in range(3)], 1)
     d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
     area2 = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
@@ -49,8 +50,9 @@ def to_pyvista(mesh, *, in_3d=False):
     Returns
     -------
     pyvista.UnstructuredGrid
-        One ``TRIANGLE`` cell per triangle, cell data ``region`` (int), ``min_angle`` (degrees)
-        and ``radius_edge`` (circumradius / shortest edge).
+        One ``TRIANGLE`` cell per triangle (``QUADRATIC_TRIANGLE`` for a second-order mesh: VTK's
+        node order is gmsh's), cell data ``region`` (int), ``min_angle`` (degrees) and
+        ``radius_edge`` (circumradius / shortest edge), both of the vertex triangle.
 
     Examples
     --------
@@ -63,10 +65,11 @@ def to_pyvista(mesh, *, in_3d=False):
     """
     import pyvista as pv
 
-    _groups.check_mesh(mesh)
-    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3)
-    cells = np.column_stack([np.full(len(tri), 3), tri]).ravel()
-    types = np.full(len(tri), pv.CellType.TRIANGLE, np.uint8)
+    order = _groups.check_mesh(mesh)
+    tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3 * order)
+    cells = np.column_stack([np.full(len(tri), 3 * order), tri]).ravel()
+    kind = pv.CellType.TRIANGLE if order == 1 else pv.CellType.QUADRATIC_TRIANGLE
+    types = np.full(len(tri), kind, np.uint8)
     grid = pv.UnstructuredGrid(cells, types, _xyz(mesh, in_3d))
     min_angle, ratio = quality(mesh)
     grid.cell_data["region"] = np.asarray(mesh.regions, np.int64)
@@ -87,14 +90,17 @@ def boundary_to_pyvista(mesh, *, in_3d=False):
     Returns
     -------
     pyvista.PolyData
-        One line per edge of ``mesh.edges``, cell data ``marker`` (CAD edge / source id) and
-        ``curve`` (input curve id).
+        One line per edge of ``mesh.edges`` (a 3-point polyline end, midpoint, end for a
+        second-order mesh), cell data ``marker`` (CAD edge / source id) and ``curve`` (input
+        curve id).
     """
     import pyvista as pv
 
-    _groups.check_mesh(mesh)
-    edges = np.asarray(mesh.edges, np.int64).reshape(-1, 2)
-    lines = np.column_stack([np.full(len(edges), 2), edges]).ravel()
+    order = _groups.check_mesh(mesh)
+    edges = np.asarray(mesh.edges, np.int64).reshape(-1, order + 1)
+    if order == 2:
+        edges = edges[:, [0, 2, 1]]
+    lines = np.column_stack([np.full(len(edges), order + 1), edges]).ravel()
     poly = pv.PolyData(_xyz(mesh, in_3d), lines=lines if len(edges) else None)
     poly.cell_data["marker"] = _groups.edge_sources(mesh)
     poly.cell_data["curve"] = np.asarray(mesh.edge_curve, np.int64)
