@@ -574,3 +574,186 @@ def test_truncated_or_garbled_msh_raises_format_error(mesh, tmp_path, version, b
         read(path)
     with pytest.raises(FormatError, match="no such file"):
         read(tmp_path / "missing.msh")
+
+
+# -- the file rules of issue 14 -----------------------------------------------------------------
+def test_physical_tags_unique_across_dimensions(any_mesh, tmp_path):
+    """gmsh numbers physical groups globally; so do we (scikit-fem and Medit refs look up by tag
+    alone). Read from the file by meshio, not by our reader."""
+    m = any_mesh
+    write_msh(m, tmp_path / "m.msh")
+    tags = [int(v[0]) for v in meshio.read(tmp_path / "m.msh").field_data.values()]
+    assert len(tags) == len(set(tags)) == len(expected_groups(m)[0])
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+def test_lines_have_the_domain_on_their_left(tmp_path, version):
+    """Every line in the file, as meshio reads it, has a triangle on its left, and none on its
+    right unless it is an interface, whose left triangle is then the lower region. The fixture's
+    edges (already so) are first turned along made-up curve directions, half of them reversed."""
+    m = square_with_hole()
+    rev = np.arange(len(m.edges)) % 2 == 1
+    m.edges[rev] = m.edges[rev][:, ::-1]
+    write_msh(m, tmp_path / "m.msh", version=version)
+    r = meshio.read(tmp_path / "m.msh")
+    lines = np.concatenate([b.data for b in r.cells if b.type == "line"])
+    tri = np.concatenate([b.data for b in r.cells if b.type == "triangle"])
+    reg = np.concatenate([d for b, d in zip(r.cells, r.cell_data["gmsh:physical"]) if b.type == "triangle"])
+    left = {(int(t[k]), int(t[(k + 1) % 3])): int(g) for t, g in zip(tri, reg) for k in range(3)}
+    for a, b in lines.tolist():
+        assert (a, b) in left
+        if (b, a) in left:
+            assert left[(a, b)] < left[(b, a)]
+    assert len(lines) == len(m.edges)
+
+
+def test_medit_is_2d_with_unique_refs(mesh, tmp_path):
+    write(mesh, tmp_path / "m.mesh")
+    text = (tmp_path / "m.mesh").read_text().split()
+    assert text[text.index("Dimension") + 1] == "2"
+    r = meshio.read(tmp_path / "m.mesh")
+    refs = {b.type: set(d.tolist()) for b, d in zip(r.cells, r.cell_data["medit:ref"])}
+    assert refs["triangle"] == {1, 2} and refs["line"] == {3 + s for s in range(8)}  # R + s + 1
+
+
+@pytest.mark.parametrize("ext", [".msh", ".vtu", ".xdmf"])
+def test_interrupted_write_leaves_the_old_file(mesh, tmp_path, monkeypatch, ext):
+    """Ctrl-C in the middle of a write: the old file is intact and no temporary file is left."""
+    import cad_cornerlop.io.msh as msh_mod
+
+    path = tmp_path / f"m{ext}"
+    write(mesh, path)
+    old = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(msh_mod, "_elements41", interrupted)  # .msh: after the nodes
+    monkeypatch.setattr(meshio, "write", interrupted)  # the others
+    changed = square_with_hole(h=0.25)
+    with pytest.raises(KeyboardInterrupt):
+        write(changed, path)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == old
+
+
+# -- second order ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def mesh2():
+    """A second-order mesh from the mesher: a square with a circular hole, groups named."""
+    import cad_cornerlop as cl
+    from cad_cornerlop.curves import CircleArc, Line
+
+    sq = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+    loop = [Line(sq[i], sq[(i + 1) % 4]) for i in range(4)]
+    hole = CircleArc(center=(0.1, 0.0), radius=0.4, t0=0.0, t1=2 * np.pi)
+    m = cl.mesh(cl.PRCC.from_faces([[loop, [hole]]]), max_area=0.05, order=2,
+                boundaries={"hole": [4], "sides": [0, 1, 2, 3]})
+    m.verify()
+    return m
+
+
+def test_second_order_mesh_is_what_it_says(mesh2):
+    m = mesh2
+    assert m.triangles.shape[1] == 6 and m.edges.shape[1] == 3 and m.order == 2
+    v = m.vertex_mesh()
+    nv = v.n_points
+    assert np.all(m.triangles[:, 3:] >= nv) and np.all(m.edges[:, 2] >= nv)
+    p = m.points
+    for k, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):  # gmsh's order: midpoints of 01, 12, 20
+        mid = p[m.triangles[:, 3 + k]]
+        chord = 0.5 * (p[m.triangles[:, i]] + p[m.triangles[:, j]])
+        on_hole = np.abs(np.hypot(mid[:, 0] - 0.1, mid[:, 1]) - 0.4) < 1e-15
+        ends_on_hole = np.isin(m.triangles[:, [i, j]], m.edges[m.curve_source[m.edge_curve] == 4, :2]).all(1)
+        assert np.allclose(mid[~on_hole], chord[~on_hole], rtol=0, atol=1e-15)
+        # a side is curved exactly when it is a hole edge (both ends on the hole, midpoint on it)
+        assert np.array_equal(on_hole, ends_on_hole & np.isin(m.triangles[:, 3 + k], m.edges[:, 2]))
+    hole = m.edges[m.curve_source[m.edge_curve] == 4]
+    r = np.hypot(p[hole, 0] - 0.1, p[hole, 1])
+    np.testing.assert_allclose(r, 0.4, rtol=0, atol=1e-15)
+    # the arc-length midpoint: equal angles on either side on a circle
+    ang = np.arctan2(p[hole][..., 1], p[hole][..., 0] - 0.1)
+    d0 = np.angle(np.exp(1j * (ang[:, 2] - ang[:, 0])))
+    d1 = np.angle(np.exp(1j * (ang[:, 1] - ang[:, 2])))
+    np.testing.assert_allclose(d0, d1, rtol=0, atol=1e-12)
+    assert m.stats["straightened"] == 0
+
+
+def test_verify_catches_a_midpoint_off_its_curve(mesh2):
+    """The control: the checker fails when a hole midpoint is put on the chord."""
+    from dataclasses import replace
+
+    from cad_cornerlop.verify import VerificationError
+
+    pts = mesh2.points.copy()
+    e = mesh2.edges[np.flatnonzero(mesh2.curve_source[mesh2.edge_curve] == 4)[0]]
+    pts[e[2]] = 0.5 * (pts[e[0]] + pts[e[1]])
+    with pytest.raises(VerificationError, match="off their curves"):
+        replace(mesh2, points=pts).verify()
+
+
+@pytest.mark.parametrize("version,binary", VARIANTS, ids=VARIANT_IDS)
+@pytest.mark.parametrize("metadata", [True, False])
+def test_second_order_msh_round_trip(mesh2, tmp_path, version, binary, metadata):
+    import gmsh
+
+    path = tmp_path / "m.msh"
+    write_msh(mesh2, path, version=version, binary=binary, metadata=metadata)
+    r = read(path)
+    assert np.array_equal(r.points, mesh2.points) and np.array_equal(r.triangles, mesh2.triangles)
+    assert np.array_equal(r.edges, mesh2.edges if metadata else domain_left_edges(mesh2))
+    assert np.array_equal(sources_of(r), sources_of(mesh2)) and np.array_equal(r.regions, mesh2.regions)
+    assert same_groups(r.boundary_groups, mesh2.boundary_groups)
+    gmsh.initialize(["-noenv"], readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        types, etags, _ = gmsh.model.mesh.getElements()
+        assert dict(zip(map(int, types), map(len, etags))) == {8: len(mesh2.edges), 9: mesh2.n_triangles}
+    finally:
+        gmsh.finalize()
+
+
+@pytest.mark.parametrize("ext", [".vtu", ".vtk", ".med"])
+def test_second_order_meshio_round_trip(mesh2, tmp_path, ext):
+    write(mesh2, tmp_path / f"m{ext}")
+    m = meshio.read(tmp_path / f"m{ext}")
+    assert {b.type for b in m.cells} == {"triangle6", "line3"}
+    r = read(tmp_path / f"m{ext}")
+    assert np.array_equal(r.points, mesh2.points) and np.array_equal(r.triangles, mesh2.triangles)
+    assert np.array_equal(r.edges, mesh2.edges) and np.array_equal(r.regions, mesh2.regions)
+
+
+@pytest.mark.parametrize("ext", [".mesh", ".obj", ".xdmf"])
+def test_second_order_refused_where_the_format_cannot_hold_it(mesh2, tmp_path, ext):
+    with pytest.raises(FormatError, match="second-order"):
+        write(mesh2, tmp_path / f"m{ext}")
+    assert not list(tmp_path.iterdir())
+
+
+def test_second_order_pyvista(mesh2):
+    import pyvista as pv
+
+    from cad_cornerlop.io.pyvista import boundary_to_pyvista
+
+    grid = mesh2.to_pyvista()
+    assert np.all(grid.celltypes == pv.CellType.QUADRATIC_TRIANGLE) and grid.n_cells == mesh2.n_triangles
+    assert np.array_equal(grid.cell_connectivity.reshape(-1, 6), mesh2.triangles)
+    # VTK_QUADRATIC_TRIANGLE: "the three corner vertices, then the mid-edge nodes of (0,1), (1,2),
+    # (2,0)": VTK's own parametric centre of each cell is the P2 map at barycentric (1/3, 1/3,
+    # 1/3), where the vertex shape functions are -1/9 and the midpoint ones 4/9
+    pc = grid.cell_centers().points[:, :2]
+    p = mesh2.points[mesh2.triangles]
+    np.testing.assert_allclose(pc, (4 * p[:, 3:].sum(1) - p[:, :3].sum(1)) / 9, rtol=0, atol=1e-12)
+    assert boundary_to_pyvista(mesh2).n_lines == len(mesh2.edges)
+
+
+def test_elevate_refuses_what_it_cannot_do(mesh2, mesh, tmp_path):
+    with pytest.raises(InputError, match="first-order"):
+        mesh2.elevate(2)
+    with pytest.raises(InputError, match="curve complex"):
+        mesh.elevate(2)  # the fixture mesh has no curves
+    with pytest.raises(InputError, match="order 3"):
+        mesh2.vertex_mesh().elevate(3)
+    mesh2.write(tmp_path / "m.msh")
+    with pytest.raises(InputError, match="first-order"):
+        read(tmp_path / "m.msh").elevate(2)

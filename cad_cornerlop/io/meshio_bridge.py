@@ -46,6 +46,14 @@ FORMATS = {
 }
 
 
+#: formats that refuse second-order meshes, and why
+_FIRST_ORDER_ONLY = {
+    ".mesh": "meshio's Medit writer skips 6-node triangles and 3-node lines without an error",
+    ".obj": "Wavefront .obj has no quadratic faces",
+    ".xdmf": "meshio 5.3 cannot read back its own mixed XDMF topology with quadratic cells",
+}
+
+
 def to_meshio(mesh):
     """The mesh as a ``meshio.Mesh`` with ``line`` and ``triangle`` blocks and cell data.
 
@@ -105,6 +113,9 @@ def write_meshio(mesh, path, **options):
 
     ext = _extension(path)
     fmt = FORMATS[ext][0]
+    if ext in _FIRST_ORDER_ONLY and _groups.check_mesh(mesh) == 2:
+        raise FormatError(f"{ext} files cannot hold this second-order mesh: {_FIRST_ORDER_ONLY[ext]}; "
+                          "write .msh, .vtu, .vtk or .med, or mesh.vertex_mesh()")
     m = to_meshio(mesh)
     if fmt == "medit":  # 2D points: meshio writes "Dimension" from their number of columns
         n_reg = int(np.asarray(mesh.regions).max(initial=-1)) + 1
@@ -127,6 +138,8 @@ def write_meshio(mesh, path, **options):
             raise FormatError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from exc
         except TypeError as exc:
             raise FormatError(f"bad option for {ext} files {sorted(options)}: {exc}") from exc
+        except meshio.WriteError as exc:
+            raise FormatError(f"cannot write {str(path)!r}: {exc}") from exc
 
 
 def _med_families(mesh, m):
