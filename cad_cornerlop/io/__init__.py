@@ -39,11 +39,21 @@ def write(mesh, path, **options):
         For ``.msh``: ``version="4.1"`` or ``"2.2"``, ``binary=False``, ``metadata=True``
         (see :func:`cad_cornerlop.io.msh.write_msh`); otherwise passed to ``meshio.write``.
 
+    Notes
+    -----
+    Every format follows :mod:`cad_cornerlop.io.groups`: physical tags unique across dimensions,
+    lines with their domain on the left (outward normal on their right), interface lines with
+    the lower region on the left. The write is atomic (a temporary file beside ``path``, then
+    renamed over it).
+
     Raises
     ------
     FormatError
         Unknown extension (the message lists the supported ones), or a path that cannot be
-        written (missing directory, no permission).
+        written (missing directory, no permission), or a second-order mesh for a format that
+        cannot hold it (``.mesh``, ``.obj``, ``.xdmf``).
+    InputError
+        MSH 2.2 and a region or CAD edge in two physical groups.
 
     Examples
     --------

@@ -18,6 +18,9 @@ Nodes are classified as gmsh itself does: on the lowest-dimensional entity that 
 (0D point entities where CAD edges end, then 1D CAD-edge entities, then the region surfaces).
 Node tags are ``index + 1``; line ``e`` has element tag ``e + 1`` and triangle ``t`` has tag
 ``E + t + 1``, so :func:`read_msh` restores the original order (meshio keeps file order).
+Lines run with their domain on the left (interfaces: the lower region on the left), see
+:func:`cad_cornerlop.io.groups.domain_left`; ``$CornerlopMesh`` lists the lines so reversed.
+A second-order mesh is written as 6-node triangles (type 9) and 3-node lines (type 8).
 """
 
 from __future__ import annotations
@@ -615,8 +618,10 @@ def read_msh(path) -> Mesh:
     Returns
     -------
     Mesh
-        Points (z dropped), triangles (region = 2D entity tag - 1), edges (CAD edge = 1D entity
-        tag - 1) in the order they were written. With the ``$CornerlopMesh`` section the
+        Points (z dropped), triangles (region = 2D entity tag - 1; 6-node ones give a
+        second-order mesh), edges (CAD edge = 1D entity tag - 1) in the order they were
+        written; oriented along their curves again with ``$CornerlopMesh``, else as in the
+        file (domain on the left). With the ``$CornerlopMesh`` section the
         curve ids, groups, names, lopped vertices and ball radii are restored exactly; without
         it the groups are inverted from the physical groups (:func:`groups.names_from_groups`)
         and each CAD edge becomes one curve.
