@@ -747,6 +747,11 @@ def test_second_order_pyvista(mesh2):
     assert boundary_to_pyvista(mesh2).n_lines == len(mesh2.edges)
 
 
+def test_second_order_plot(mesh2, tmp_path):
+    mesh2.plot(screenshot=tmp_path / "m.png", histogram=False)
+    assert (tmp_path / "m.png").stat().st_size > 1000
+
+
 def test_elevate_refuses_what_it_cannot_do(mesh2, mesh, tmp_path):
     with pytest.raises(InputError, match="first-order"):
         mesh2.elevate(2)

@@ -25,7 +25,6 @@ A second-order mesh is written as 6-node triangles (type 9) and 3-node lines (ty
 
 from __future__ import annotations
 
-import io
 import json
 
 import numpy as np
@@ -150,10 +149,11 @@ class _Out:
         arr = np.asarray(arr)
         if self.binary:
             self.parts.append(np.ascontiguousarray(arr, dt).tobytes())
-        elif arr.size:
-            buf = io.StringIO()
-            np.savetxt(buf, arr, fmt=fmt or ("%.17g" if np.dtype(dt).kind == "f" else "%d"))
-            self.text(buf.getvalue())
+        elif arr.size:  # one %-format of the whole table: what np.savetxt does row by row
+            arr = arr.reshape(len(arr), -1)
+            fmt = fmt or ["%.17g" if np.dtype(dt).kind == "f" else "%d"] * arr.shape[1]
+            row = " ".join(fmt) + "\n"
+            self.text((row * len(arr)) % tuple(arr.ravel().tolist()))
 
     def end(self, name):
         self.text(("\n" if self.binary else "") + f"$End{name}\n")
@@ -496,15 +496,28 @@ def _nodes_per(typ, where):
 
 
 def _elements22_ascii(s):
+    """The 2.2 ASCII elements, ``elm-number elm-type number-of-tags tags... nodes...`` per line,
+    read in runs of consecutive elements of one type and tag count (a run is one reshape)."""
     (count,) = s.take(_I, 1)
-    out = []
-    for _ in range(int(count)):
-        num, typ, ntags = s.take(_I, 3)
-        tags = s.take(_I, ntags)
-        nodes = s.take(_I, _nodes_per(typ, s.where))
-        ph = tags[0] if ntags else 0
-        ent = tags[1] if ntags > 1 else ph
-        out.append((int(typ), np.array([ent]), np.array([num]), nodes[None, :], np.array([ph])))
+    t, i, out, seen, chunk = s.t, s.i, [], 0, 64
+    while seen < int(count):
+        if i + 3 > len(t):
+            raise FormatError(f"{s.where}: section ends early")
+        typ, ntags = int(t[i + 1]), int(t[i + 2])
+        width = 3 + ntags + _nodes_per(typ, s.where)
+        k = min(int(count) - seen, chunk, (len(t) - i) // width)
+        if k <= 0:
+            raise FormatError(f"{s.where}: section ends early")
+        rec = t[i : i + k * width].reshape(k, width)
+        same = (rec[:, 1] == typ) & (rec[:, 2] == ntags)
+        k = k if same.all() else int(np.argmin(same))  # the run ends at the first other kind
+        chunk = chunk * 2 if k == len(rec) else 64
+        rows = rec[:k].astype(np.int64)
+        ph = rows[:, 3] if ntags else np.zeros(k, np.int64)
+        ent = rows[:, 4] if ntags > 1 else ph
+        out.append((typ, ent, rows[:, 0], rows[:, 3 + ntags :], ph))
+        i, seen = i + k * width, seen + k
+    s.i = i
     return out
 
 

@@ -74,6 +74,8 @@ def plot(mesh, *, screenshot=None, show_curves=True, show_balls=True, histogram=
         if isinstance(ax, (tuple, list)):
             ax, hax = ax
         fig = ax.figure
+    if getattr(mesh, "order", 1) == 2:  # a second-order mesh is drawn by its vertex triangles
+        mesh = mesh.vertex_mesh()
     pts = np.asarray(mesh.points, np.float64)
     tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3)
     min_angle, _ = quality(mesh)
