@@ -58,6 +58,13 @@ def arc_midpoint_param(curve, ta, tb):
     return tm
 
 
+def n_vertices(mesh) -> int:
+    """The number of vertices of a second-order ``mesh``: the midpoint nodes come after them."""
+    mids = [np.asarray(mesh.triangles)[:, 3:].ravel(), np.asarray(mesh.edges)[:, 2:].ravel()]
+    mids = np.concatenate(mids)
+    return int(mids.min()) if len(mids) else len(mesh.points)
+
+
 def jacobian_bernstein(p):
     """The six Bernstein coefficients of det J of 6-node triangles ``p`` (m, 6, 2), (m, 6).
 
@@ -185,7 +192,7 @@ def check(mesh, rep):
     straightened, at their chord midpoints; and every Jacobian has positive Bernstein coefficients.
     """
     pts, tri, edges = mesh.points, mesh.triangles, mesh.edges
-    nv = int(tri[:, :3].max()) + 1 if len(tri) else 0
+    nv = n_vertices(mesh)
     scale = max(float(np.ptp(pts, axis=0).max()), 1e-300) if len(pts) else 1.0
     p = pts[tri]
     chord = 0.5 * (p[:, [0, 1, 2]] + p[:, [1, 2, 0]])
@@ -196,7 +203,7 @@ def check(mesh, rep):
     interior = ~on_curve[tri[:, 3:]]
     if (off[interior] > 1e-14 * scale).any():
         rep.fail(f"{int((off[interior] > 1e-14 * scale).sum())} interior midpoints are off their chords")
-    if len(tri) and tri[:, 3:].min() < nv:
+    if (len(tri) and tri[:, :3].max() >= nv) or (len(edges) and edges[:, :2].max() >= nv):
         rep.fail("midpoint nodes are not numbered after the vertices")
     coeff = jacobian_bernstein(p).min(1)
     if (coeff <= 0).any():

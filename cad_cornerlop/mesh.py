@@ -103,8 +103,9 @@ class Mesh:
             return self
         from dataclasses import replace
 
-        nv = int(self.triangles[:, :3].max()) + 1 if len(self.triangles) else 0
-        return replace(self, points=self.points[:nv], triangles=self.triangles[:, :3].copy(),
+        from .high_order import n_vertices
+
+        return replace(self, points=self.points[:n_vertices(self)], triangles=self.triangles[:, :3].copy(),
                        edges=self.edges[:, :2].copy())
 
     def elevate(self, order: int = 2) -> "Mesh":

@@ -133,7 +133,19 @@ def test_plate_manufactured_solution_exact(plate_run, order):
     assert plate_run["min_angle"] >= 20.7
 
 
-def test_plate_swapped_groups_fail(plate_example, plate_run, tmp_path):
+@pytest.mark.parametrize("order", [1, 2])
+def test_plate_msh22_solution_exact(plate_example, plate_run, tmp_path, order):
+    """The same solve on the MSH 2.2 file: its physical tags are unique across dimensions, so
+    scikit-fem (which looks 2.2 names up by tag alone) finds "left" and "right"."""
+    from cad_cornerlop import read
+
+    read(plate_run["msh"]).write(tmp_path / "p22.msh", version="2.2")
+    _, res = plate_example.solve(tmp_path / "p22.msh", order=order)
+    assert res["l2_error"] < 1e-10 * res["l2_norm"] and res["max_nodal_error"] < 1e-10, res
+
+
+@pytest.mark.parametrize("version", ["4.1", "2.2"])
+def test_plate_swapped_groups_fail(plate_example, plate_run, tmp_path, version):
     """The control: the same mesh with "left" and "right" swapped gives a large error, so the
     exact reproduction above depends on the groups being where they claim."""
     from cad_cornerlop import read
@@ -142,14 +154,20 @@ def test_plate_swapped_groups_fail(plate_example, plate_run, tmp_path):
     g = dict(m.boundary_groups)
     g["left"], g["right"] = g["right"], g["left"]
     m.boundary_groups = g
-    m.write(tmp_path / "swapped.msh")
+    m.write(tmp_path / "swapped.msh", version=version)
     _, res = plate_example.solve(tmp_path / "swapped.msh", order=1)
     assert res["l2_error"] > 1e-2 * res["l2_norm"], res
 
 
-@pytest.fixture(scope="module")
-def plate_skfem(plate_run):
-    return skfem.MeshTri.load(str(plate_run["msh"]))
+@pytest.fixture(scope="module", params=["4.1", "2.2"])
+def plate_skfem(plate_run, request, tmp_path_factory):
+    if request.param == "4.1":
+        return skfem.MeshTri.load(str(plate_run["msh"]))
+    from cad_cornerlop import read
+
+    path = tmp_path_factory.mktemp("plate22") / "p22.msh"
+    read(plate_run["msh"]).write(path, version="2.2")
+    return skfem.MeshTri.load(str(path))
 
 
 def _facet_ends(m, name):
@@ -252,3 +270,31 @@ def test_kirsch_needs_the_right_groups(kirsch_run, tmp_path):
 
 
 MAX_KIRSCH = 0.05
+
+
+def test_plate_groups_on_their_occ_edges(plate_example, plate_run, plate_skfem):
+    """Facet by facet against OCC's own geometry: both ends of every facet scikit-fem puts in a
+    group lie on an OCC edge of that group (named groups: the CadQuery edges the example gave;
+    default ones, edge_<s+1>: OCC edge s of the sketch); a facet moved to a neighbouring group
+    would have an end off its edges."""
+    import cadquery as cq
+
+    import cad_cornerlop as cl
+
+    sketch, groups = plate_example.plate()
+    _, info = cl.to_prcc(sketch)
+    edges = [cq.Edge(e) for e in info.edges]
+    m = cl.read(plate_run["msh"])
+    owners = {name: [edges[i] for i in ids] for name, ids in m.boundary_groups.items()}
+    owners.update({f"edge_{s + 1}": [edges[s]] for s in range(len(edges)) if f"edge_{s + 1}" not in owners})
+    assert set(plate_skfem.boundaries) <= set(owners)
+    ends = {}
+    for name, facets in plate_skfem.boundaries.items():
+        for v in np.unique(plate_skfem.facets[:, facets]):
+            x, y = plate_skfem.p[:, v]
+            point = cq.Vertex.makeVertex(float(x), float(y), 0.0)
+            ends[(name, int(v))] = min(e.distance(point) for e in owners[name])
+    assert max(ends.values()) < 1e-9
+    # the control: the "left" facets measured against the "right" edges are far off
+    x, y = plate_skfem.p[:, plate_skfem.facets[0, plate_skfem.boundaries["left"][0]]]
+    assert min(e.distance(cq.Vertex.makeVertex(float(x), float(y), 0.0)) for e in owners["right"]) > 1

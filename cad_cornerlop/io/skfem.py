@@ -30,7 +30,10 @@ def load(path):
     ...          edges=np.array([[0, 1]]), edge_curve=np.array([0]))
     >>> path = os.path.join(tempfile.mkdtemp(), "t.msh")
     >>> m.write(path)
-    >>> sorted(load(path).boundaries)
+    >>> import contextlib, io
+    >>> with contextlib.redirect_stdout(io.StringIO()):  # meshio prints an empty line
+    ...     sk = load(path)
+    >>> sorted(sk.boundaries)
     ['edge_1']
     """
     import meshio
