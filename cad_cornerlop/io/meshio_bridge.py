@@ -15,8 +15,9 @@ nodes, so a line with ``edge_t0 > edge_t1`` was reversed and :func:`read_meshio`
   the mesh has them (NaN on triangles);
 - ``gmsh:physical`` / ``gmsh:geometrical``: the tag of the first physical group of the cell's
   entity and the entity tag (:mod:`cad_cornerlop.io.groups`), under meshio's own names. The
-  group names are not in these files: a ``meshio convert`` of them to ``.msh`` (meshio 5.3)
-  keeps the tags but loses the names. Write ``.msh`` with :func:`cad_cornerlop.io.write`.
+  group names are not in these files, so a meshio conversion of them to ``.msh`` cannot name
+  the groups (with meshio 5.3.5 it fails outright on mixed line / triangle files): write
+  ``.msh`` with :func:`cad_cornerlop.io.write` instead.
 
 Medit (``Dimension 2``: x, y only) keeps one integer per cell, ``medit:ref``, unique across
 dimensions: region + 1 for triangles, ``R + s + 1`` for the lines of CAD edge s (R = the number
