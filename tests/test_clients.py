@@ -284,6 +284,11 @@ def _gmsh_open(path):
     return gmsh
 
 
+def _gmsh_close(gmsh):
+    gmsh.logger.stop()  # else the next gmsh session's logger.start() warns
+    gmsh.finalize()
+
+
 def _complaints(gmsh):
     out = [line for line in gmsh.logger.get() if not line.startswith(("Info", "Progress"))]
     gmsh.logger.stop()
@@ -322,7 +327,7 @@ def test_gmsh_create_geometry_and_optimize(mesh1, tmp_path, version):
                 assert (dist > 1e-3).sum() > len(xy) / 4, tag
         assert n_nodes == mesh1.n_points
     finally:
-        gmsh.finalize()
+        _gmsh_close(gmsh)
 
 
 def test_gmsh_reads_second_order(mesh2, tmp_path):
@@ -341,4 +346,4 @@ def test_gmsh_reads_second_order(mesh2, tmp_path):
                 gmsh.model.mesh.createGeometry()
                 assert _complaints(gmsh) == []
         finally:
-            gmsh.finalize()
+            _gmsh_close(gmsh)
