@@ -2,34 +2,65 @@
 
 Kinds 0-3 (line, arc, ellipse, NURBS) are evaluated by the compiled kernels of
 ``curves/_eval.py``. A kind-4 curve (a wrapped OCC edge, say) is evaluated through a numba
-``objmode`` block that calls back into :data:`PY_CURVES`, the curve objects of the PRCC being
-meshed; such curves are rare and each callback costs a few microseconds.
+``objmode`` block that calls back into the curve objects of the PRCC being meshed, bound by
+:func:`python_curves` for the calling thread; such curves are rare and each callback costs a
+few microseconds.
+
+The binding is per thread (``threading.local``): a kernel's callback runs in the thread that
+called the kernel, so two threads meshing two inputs each see their own curves. One
+process-global list, set and cleared by every run, let one thread's run evaluate (or lose)
+another's curves.
 """
+
+import threading
+from contextlib import contextmanager
 
 from numba import njit, objmode
 
 from ..curves._eval import curve_point, param_at_distance, split_angle, split_bisector
 
-#: The PRCC's curves, indexed like its packed arrays (set by the driver before a run).
-PY_CURVES: list = []
-
 PYTHON_KIND = 4
+
+#: ``_bound.curves``: this thread's PRCC curves, indexed like the packed arrays (see
+#: :func:`python_curves`).
+_bound = threading.local()
+
+
+@contextmanager
+def python_curves(curves):
+    """Bind ``curves`` (the PRCC's, indexed like its packed arrays) for the kernels this
+    thread runs inside the ``with`` block; the previous binding comes back after it (so a
+    curve that meshes something itself does not lose the outer run's curves)."""
+    before = getattr(_bound, "curves", None)
+    _bound.curves = list(curves)
+    try:
+        yield
+    finally:
+        _bound.curves = before
+
+
+def _curve(c):
+    curves = getattr(_bound, "curves", None)
+    if curves is None:  # a kernel run outside python_curves(): a bug, not bad input
+        raise RuntimeError("a Python-evaluated curve was called with no curves bound to this "
+                           "thread (run the kernel inside refine._curves.python_curves)")
+    return curves[c]
 
 
 def _py_point(c, t):
-    p = PY_CURVES[c].point(t)
+    p = _curve(c).point(t)
     return float(p[0]), float(p[1])
 
 
 def _py_split(c, ta, tb, mode, zx, zy):
-    curve = PY_CURVES[c]
+    curve = _curve(c)
     if mode == 1:
         return float(curve.split_param(ta, tb, mode="angle", z=(zx, zy)))
     return float(curve.split_param(ta, tb))
 
 
 def _py_dist(c, ta, tb, d, from_start):
-    return float(PY_CURVES[c].param_at_distance(ta, tb, d, from_start=from_start))
+    return float(_curve(c).param_at_distance(ta, tb, d, from_start=from_start))
 
 
 @njit(cache=True)

@@ -358,8 +358,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     st.cnt[S.NV] = n_in
     st.cnt[S.NT] = nt0
 
-    _curves.PY_CURVES[:] = list(pr.curves)
-    try:
+    with _curves.python_curves(pr.curves):  # kind-4 curves call back into these (this thread's)
         work = np.empty(int(deg.max(initial=0)) + 8, np.int64)
         st.cnt[S.BUDGET] = np.iinfo(np.int64).max
         if not K.setup(st, np.ascontiguousarray(pk.ends, np.int64), np.asarray(pk.t0, float),
@@ -407,8 +406,6 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             if int(st.cnt[S.NV]) == nv0:  # smooth again only if the repair added points
                 break
         mesh = _to_mesh(st, pr, prcc, parent, acute, opts, completed=status == K.DONE)
-    finally:
-        _curves.PY_CURVES[:] = []
     if status != K.DONE:
         raise RefinementError(_message(st, status), result=mesh)
     if CHECK_EVERY_MESH:
