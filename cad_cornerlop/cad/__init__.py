@@ -12,7 +12,7 @@ from ..errors import CADError
 from . import build123d as _b3d
 from . import cadquery as _cq
 
-__all__ = ["CadInfo", "from_cad", "read_cad_file"]
+__all__ = ["CadInfo", "from_cad", "read_cad_file", "to_brep_bytes", "from_brep_bytes"]
 
 
 @dataclass
@@ -159,6 +159,36 @@ def read_cad_file(path):
     from . import occ
 
     return occ.read_cad_file(path)
+
+
+def to_brep_bytes(obj) -> bytes:
+    """The TopoDS shapes of a CAD object (what :func:`from_cad` reads) as binary BREP, to send
+    to another process; :func:`from_brep_bytes` gives them back, and ``from_cad`` of those is
+    ``from_cad(obj)``.
+
+    Raises
+    ------
+    CADError
+        Not a CAD object.
+    """
+    from . import occ
+
+    return occ.shapes_to_bytes(_shapes(obj))
+
+
+def from_brep_bytes(data):
+    """The list of TopoDS shapes :func:`to_brep_bytes` wrote."""
+    from . import occ
+
+    return occ.shapes_from_bytes(data)
+
+
+def is_cad(obj) -> bool:
+    """Whether ``obj`` is a CadQuery, build123d or OCP object (or a non-empty list of them),
+    judged by its type's module, without importing any CAD library."""
+    if _cq.is_cadquery(obj) or _b3d.is_build123d(obj) or type(obj).__module__.split(".")[0] == "OCP":
+        return True
+    return isinstance(obj, (list, tuple)) and len(obj) > 0 and all(is_cad(v) for v in obj)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -18,11 +18,13 @@ The pipeline, called by :func:`cad_cornerlop.cad.from_cad`:
    OCC's own (``GProp``), so that a complex that lost or misplaced an edge is refused.
 """
 
+import io
 import math
 import os
 from typing import NamedTuple
 
 import numpy as np
+from OCP.BinTools import BinTools
 from OCP.BOPAlgo import BOPAlgo_Builder
 from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Builder, BRep_Tool
@@ -61,7 +63,7 @@ from OCP.TopAbs import (
     TopAbs_WIRE,
 )
 from OCP.TopExp import TopExp, TopExp_Explorer
-from OCP.TopoDS import TopoDS, TopoDS_Shape
+from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shape
 from OCP.TopTools import TopTools_HSequenceOfShape, TopTools_IndexedMapOfShape
 
 from ..curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
@@ -85,6 +87,8 @@ __all__ = [
     "face_measures",
     "match_faces",
     "subshapes",
+    "shapes_to_bytes",
+    "shapes_from_bytes",
 ]
 
 # Relative tolerances (times the model size): coplanarity and coincidence of separately built edges.
@@ -131,6 +135,39 @@ def read_cad_file(path):
     if shape.IsNull():
         raise CADError(f"CAD file {path!r} holds no shape")
     return shape
+
+
+# ---------------------------------------------------------------------------------------------
+# transport between processes
+
+
+def shapes_to_bytes(shapes) -> bytes:
+    """TopoDS shapes as one binary BREP (OCC's BinTools), to send them to another process.
+
+    The shapes are the children of one compound, so sub-shapes they share stay shared; binary
+    BREP keeps every double exactly (the text format of ``BRepTools.Write`` rounds to 15
+    digits). :func:`shapes_from_bytes` gives the same shapes back, in order.
+    """
+    comp, builder = TopoDS_Compound(), BRep_Builder()
+    builder.MakeCompound(comp)
+    for shape in shapes:
+        builder.Add(comp, shape)
+    buf = io.BytesIO()
+    BinTools.Write_s(comp, buf)
+    return buf.getvalue()
+
+
+def shapes_from_bytes(data: bytes) -> list:
+    """The list of shapes that :func:`shapes_to_bytes` wrote."""
+    comp = TopoDS_Shape()
+    BinTools.Read_s(comp, io.BytesIO(data))
+    if comp.IsNull():
+        raise CADError("the binary BREP holds no shape")
+    out, it = [], TopoDS_Iterator(comp)
+    while it.More():
+        out.append(it.Value())
+        it.Next()
+    return out
 
 
 # ---------------------------------------------------------------------------------------------

@@ -1,0 +1,430 @@
+"""``mesh_many()``: many sources meshed on a process pool, any executor, or a Dask cluster.
+
+One 2D face meshes in well under a second, so a sweep or a catalogue is many small,
+independent jobs. Each source goes to a worker as bytes (pickled; CadQuery / build123d / OCC
+shapes as one binary BREP, which the worker reads back), the worker meshes it with
+:func:`cad_cornerlop.mesh`, and the mesh comes back as arrays (a :class:`~cad_cornerlop.Mesh`
+with no live kernel state). Results arrive in input order; an item that fails gives its error
+object in its place and the batch goes on.
+
+The first item runs alone before the others are sent: a worker that meets the numba kernels
+first compiles them (minutes on an empty cache) and writes them to the on-disk cache, which
+every other worker on the same machine then loads (the package's ``__pycache__``, or
+``NUMBA_CACHE_DIR`` when set: give Dask workers the same one).
+"""
+
+from __future__ import annotations
+
+import inspect
+import os
+import pickle
+import sys
+import threading
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import as_completed as _cf_as_completed
+
+from .errors import CornerlopError, InputError
+
+__all__ = ["mesh_many", "Deferred", "TransportError"]
+
+
+class TransportError(CornerlopError):
+    """A source, an option or a result that cannot be sent between processes (it does not
+    pickle: a lambda, an OCC curve evaluator), or a worker that died."""
+
+
+class Deferred:
+    """A source loaded on the worker: subclass it with a ``load()`` that returns
+    ``(prcc, info)`` (as :func:`cad_cornerlop.cad.from_cad`; ``info`` may be None), and make
+    the subclass importable and its instances picklable (e.g. a file path and options)."""
+
+    def load(self):  # pragma: no cover - the interface
+        raise NotImplementedError
+
+
+#: ``mesh()`` keyword arguments a batch may set (``progress`` is the batch's own).
+_MESH_KEYWORDS = None
+
+
+def _mesh_keywords():
+    global _MESH_KEYWORDS
+    if _MESH_KEYWORDS is None:
+        from .api import mesh
+
+        _MESH_KEYWORDS = frozenset(inspect.signature(mesh).parameters) - {"source", "progress"}
+    return _MESH_KEYWORDS
+
+
+def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None, **overrides):
+    """Mesh many sources; an iterator of the results in input order.
+
+    Parameters
+    ----------
+    sources : iterable
+        What :func:`cad_cornerlop.mesh` accepts (PRCC, shapely geometry, file path, CadQuery /
+        build123d / OCC object), or a :class:`Deferred`. File paths are read by the worker
+        (made absolute here; on a remote Dask worker the file must be at the same path).
+    options : dict or Options, optional
+        Keyword arguments of :func:`cad_cornerlop.mesh` for every source (an
+        :class:`~cad_cornerlop.Options` gives its fields); ``overrides`` go on top.
+        ``boundaries`` / ``regions`` may hold integer ids only: CAD edges belong to one sketch.
+    executor : None, "serial", concurrent.futures.Executor or dask.distributed.Client
+        None: a process pool of ``jobs`` workers (default ``os.cpu_count()``), shut down at the
+        end. "serial": one after the other in this thread. A ``ThreadPoolExecutor`` gets the
+        sources as they are (meshing is thread-safe, but the kernels hold the GIL: threads
+        give no speed-up); any other executor, and a Dask client, get them as bytes.
+    jobs : int, optional
+        Workers of the default process pool.
+    progress : bool, optional
+        A progress bar on stderr: None (default) on a terminal only, True always, False never.
+
+    Yields
+    ------
+    Mesh or Exception
+        Per source, in order: its mesh, or the error it raised (a ``CornerlopError`` for bad
+        input; :class:`TransportError` if it could not be sent or its worker died). The mesh's
+        ``stats`` gain ``"seconds"`` (wall) and ``"cpu_seconds"`` (the worker thread's CPU) of
+        reading and meshing it. A mesh made in another process has ``prcc=None`` when its
+        curves do not pickle (Python-evaluated curves such as OCC offset curves): the arrays
+        are all there, :meth:`~cad_cornerlop.Mesh.verify` needs the PRCC.
+
+    Raises
+    ------
+    InputError
+        Unknown options, option values that do not pickle for a process executor, CAD
+        objects in ``boundaries`` / ``regions``: before anything is meshed.
+
+    Examples
+    --------
+    >>> import shapely
+    >>> import cad_cornerlop as cl
+    >>> shapes = [shapely.box(0, 0, 1, 1), shapely.Point(0, 0), shapely.box(0, 0, 2, 1)]
+    >>> out = list(cl.mesh_many(shapes, executor="serial", max_area=0.1))
+    >>> [type(r).__name__ for r in out]
+    ['Mesh', 'GeometryError', 'Mesh']
+    """
+    kwargs = _options(options, overrides)
+    kind = _executor_kind(executor)
+    if jobs is not None and executor is not None:
+        raise InputError("mesh_many: jobs sets the size of the default process pool; "
+                         "with an executor, size the executor instead")
+    n_jobs = _jobs(jobs)
+    items = list(sources)
+    if kind == "serial":
+        tasks = items
+    elif kind == "threads":
+        tasks = [(_work_in_thread, (src, kwargs)) for src in items]
+    else:
+        opts_bytes = _dumps_options(kwargs)
+        from .refine import driver
+
+        check = bool(driver.CHECK_EVERY_MESH)  # the tests' invariant checker, on workers too
+        tasks = [_task(src, opts_bytes, check) for src in items]
+    return _results(tasks, kwargs, kind, executor, n_jobs, _Progress(len(items), progress))
+
+
+def _results(tasks, kwargs, kind, executor, n_jobs, bar):
+    try:
+        if kind == "serial":
+            for src in tasks:
+                out = _mesh_here(src, kwargs)
+                bar.done(out)
+                yield out
+            return
+        own = executor is None
+        pool = ProcessPoolExecutor(max_workers=n_jobs) if own else executor
+        try:
+            yield from _in_order(pool, kind, tasks, bar)
+        finally:
+            if own:
+                pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        bar.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# options and executors
+
+
+def _options(options, overrides) -> dict:
+    from .options import Options
+
+    if options is None:
+        kw = {}
+    elif isinstance(options, Options):
+        kw = {f: getattr(options, f) for f in Options.__dataclass_fields__}
+    elif isinstance(options, dict):
+        kw = dict(options)
+    else:
+        raise InputError(f"options must be a dict of mesh() arguments or an Options, got {type(options).__name__}")
+    kw.update(overrides)
+    unknown = sorted(set(kw) - _mesh_keywords())
+    if unknown:
+        raise InputError(f"mesh_many: unknown mesh option(s) {', '.join(map(repr, unknown))}; "
+                         f"expected some of {', '.join(sorted(_mesh_keywords()))}")
+    for name in ("boundaries", "regions"):
+        for group, ids in (kw.get(name) or {}).items():
+            items = ids if isinstance(ids, (list, tuple, range)) else [ids]
+            if not all(isinstance(i, int) or type(i).__module__ == "numpy" for i in items):
+                raise InputError(f"mesh_many: {name}[{group!r}] must be integer ids: CAD edges and "
+                                 "faces belong to one sketch, not to every source of a batch")
+    _check_values(kw)
+    return kw
+
+
+def _check_values(kw):
+    """Bad option values fail here, once, not on every item."""
+    from .api import mesh
+
+    sig = inspect.signature(mesh)
+    defaults = {k: v.default for k, v in sig.parameters.items() if k in _mesh_keywords()}
+    vals = {**defaults, **kw}
+    from .options import PROVEN_MIN_ANGLE, Options
+
+    fields = set(Options.__dataclass_fields__)
+    opts = {k: v for k, v in vals.items() if k in fields}
+    if opts.get("min_angle") is None:
+        opts["min_angle"] = PROVEN_MIN_ANGLE
+    opts["region_max_area"] = dict(opts.get("region_max_area") or {})
+    opts["max_edge"] = dict(opts.get("max_edge") or {})
+    Options(**opts)
+
+
+def _executor_kind(executor) -> str:
+    if executor is None:
+        return "processes"
+    if isinstance(executor, str):
+        if executor != "serial":
+            raise InputError(f"executor must be None, 'serial', an Executor or a dask Client, got {executor!r}")
+        return "serial"
+    if isinstance(executor, ThreadPoolExecutor):
+        return "threads"
+    if isinstance(executor, Executor):
+        return "processes"
+    if type(executor).__module__.split(".")[0] == "distributed" and hasattr(executor, "submit"):
+        return "dask"
+    raise InputError(f"executor must be None, 'serial', a concurrent.futures.Executor or a "
+                     f"dask.distributed.Client, got {type(executor).__name__}")
+
+
+def _jobs(jobs) -> int:
+    if jobs is None:
+        return os.cpu_count() or 1
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise InputError(f"jobs must be a positive number of worker processes, got {jobs!r}")
+    return jobs
+
+
+def _dumps(obj) -> bytes:
+    """pickle, else cloudpickle (closures, lambdas) when it is installed (it comes with dask)."""
+    try:
+        return pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception as first:
+        try:
+            import cloudpickle
+        except ImportError:
+            raise first from None
+        return cloudpickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def _dumps_options(kw) -> bytes:
+    try:
+        return _dumps(kw)
+    except Exception as exc:
+        raise InputError(f"mesh_many: the options cannot be sent to worker processes ({exc}); "
+                         "pass a module-level size function, install cloudpickle "
+                         "(pip install 'cad_cornerlop[dask]'), or use executor='serial'") from exc
+
+
+# ---------------------------------------------------------------------------------------------
+# transport: source -> task (here), task -> result bytes (worker), bytes -> result (here)
+
+
+def _task(src, opts_bytes, check):
+    """``(function, args)`` for the worker, or the TransportError the item gives."""
+    from .cad import is_cad, to_brep_bytes
+
+    try:
+        if is_cad(src):
+            return _work, ("brep", to_brep_bytes(src), opts_bytes, check)
+        if isinstance(src, (str, os.PathLike)):
+            src = os.path.abspath(os.fspath(src))
+        return _work, ("pickle", _dumps(src), opts_bytes, check)
+    except CornerlopError as exc:
+        return exc
+    except Exception as exc:
+        return TransportError(f"cannot send a {type(src).__name__} to a worker process: "
+                              f"{type(exc).__name__}: {exc}; executor='serial' meshes it here")
+
+
+def _mesh_here(src, kwargs):
+    """Mesh one source in this thread: the Mesh (with its timing in ``stats``) or the error."""
+    from .api import mesh
+
+    t0, c0 = time.perf_counter(), time.thread_time()
+    try:
+        if isinstance(src, Deferred):
+            prcc, info = src.load()
+            m = mesh(prcc, **kwargs)
+            if info is not None:
+                m.plane = info.plane
+        else:
+            m = mesh(src, **kwargs)
+    except Exception as exc:  # the item's error, whatever it is: the batch goes on
+        return exc
+    m.stats = {**m.stats, "seconds": time.perf_counter() - t0, "cpu_seconds": time.thread_time() - c0}
+    return m
+
+
+def _work_in_thread(src, kwargs):
+    return _mesh_here(src, kwargs)
+
+
+def _work(how, payload, opts_bytes, check):
+    """On the worker: rebuild the source, mesh it, and return the result pickled (a Mesh
+    without its PRCC if that does not pickle; an error that does not pickle as a
+    TransportError with its text)."""
+    from .refine import driver
+
+    driver.CHECK_EVERY_MESH = check
+    try:
+        if how == "brep":
+            from .cad import from_brep_bytes
+
+            src = from_brep_bytes(payload)
+        else:
+            src = pickle.loads(payload)
+        kwargs = pickle.loads(opts_bytes)
+    except Exception as exc:
+        out = TransportError(f"the worker could not rebuild the source: {type(exc).__name__}: {exc}")
+    else:
+        out = _mesh_here(src, kwargs)
+    return _dumps_result(out)
+
+
+def _dumps_result(out) -> bytes:
+    mesh = getattr(out, "result", None) if isinstance(out, Exception) else out
+    try:
+        return pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
+    except Exception:
+        pass
+    if mesh is not None and getattr(mesh, "prcc", None) is not None:
+        mesh.prcc = None  # Python-evaluated curves (closures over OCC evaluators) stay here
+        try:
+            return pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception:
+            pass
+    text = f"{type(out).__name__}: {out}" if isinstance(out, Exception) else f"a {type(out).__name__}"
+    return pickle.dumps(TransportError(f"the worker's result could not be sent back ({text})"))
+
+
+def _loads_result(data):
+    try:
+        return pickle.loads(data)
+    except Exception as exc:
+        return TransportError(f"the worker's result could not be read: {type(exc).__name__}: {exc}")
+
+
+# ---------------------------------------------------------------------------------------------
+# scheduling
+
+
+def _submit(pool, kind, task):
+    fn, args = task
+    if kind == "dask":
+        return pool.submit(fn, *args, pure=False)
+    return pool.submit(fn, *args)
+
+
+def _in_order(pool, kind, tasks, bar):
+    """Submit the tasks (the first alone, so that one worker fills the numba cache for the
+    others), then yield each result as soon as it and all before it are in."""
+    results = {}
+    pending = {}
+    ready = [i for i, t in enumerate(tasks) if isinstance(t, Exception)]
+    for i in ready:
+        results[i] = tasks[i]
+        bar.done(tasks[i])
+    todo = [i for i, t in enumerate(tasks) if not isinstance(t, Exception)]
+    nxt = 0
+
+    def collect(fut):
+        i = pending.pop(fut)
+        try:
+            out = fut.result()
+        except Exception as exc:  # the worker died, or the executor failed the task
+            out = TransportError(f"item {i}: the worker failed: {type(exc).__name__}: {exc}")
+        if kind != "threads" and isinstance(out, bytes):
+            out = _loads_result(out)
+        results[i] = out
+        bar.done(out)
+
+    try:
+        if todo:
+            first = _submit(pool, kind, tasks[todo[0]])
+            pending[first] = todo[0]
+            _wait_one(first, kind)
+            collect(first)
+        for i in todo[1:]:
+            pending[_submit(pool, kind, tasks[i])] = i
+        while nxt < len(tasks):
+            while nxt in results:
+                yield results.pop(nxt)
+                nxt += 1
+            if nxt >= len(tasks):
+                break
+            for fut in _as_completed(list(pending), kind):
+                collect(fut)
+                if nxt in results:
+                    break
+    finally:
+        for fut in list(pending):
+            fut.cancel()
+
+
+def _wait_one(fut, kind):
+    try:
+        fut.result()
+    except Exception:
+        pass  # collect() turns it into the item's error
+
+
+def _as_completed(futs, kind):
+    if kind == "dask":
+        from distributed import as_completed
+
+        return as_completed(futs)
+    return _cf_as_completed(futs)
+
+
+# ---------------------------------------------------------------------------------------------
+
+
+class _Progress:
+    """``meshed 37/120, 2 failed, 12 s, ~28 s left`` on stderr, redrawn in place."""
+
+    def __init__(self, total, show):
+        self.total, self.n, self.failed = total, 0, 0
+        self.show = (sys.stderr.isatty() if show is None else bool(show)) and total > 0
+        self.t0 = time.perf_counter()
+        self.lock = threading.Lock()
+        self.drawn = 0.0
+
+    def done(self, out):
+        with self.lock:
+            self.n += 1
+            self.failed += isinstance(out, Exception)
+            now = time.perf_counter()
+            if self.show and (now - self.drawn > 0.1 or self.n == self.total):
+                self.drawn = now
+                el = now - self.t0
+                left = el / self.n * (self.total - self.n)
+                sys.stderr.write(f"\r\x1b[Kmeshed {self.n}/{self.total}, {self.failed} failed, "
+                                 f"{el:.0f} s, ~{left:.0f} s left")
+                sys.stderr.flush()
+
+    def close(self):
+        if self.show and self.n:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
