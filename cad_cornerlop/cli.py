@@ -5,6 +5,7 @@
     cornerlop mesh part.step -o part.msh --face 0 --min-angle 25 --plot part.png
     cornerlop mesh sketch.py -o sketch.msh --size 0.1       # show_object(obj) or result = obj
     cornerlop mesh A.poly -o A.vtu --max-area 0.01
+    cornerlop mesh a.step b.step sketches/*.py -o out/ --jobs 2   # out/a.msh, out/b.msh, ...
     cornerlop demo [--airfoil] [-o DIR]
     cornerlop bench ...                                     # python -m cad_cornerlop.bench ...
 
@@ -16,10 +17,13 @@ prints the traceback instead.
 from __future__ import annotations
 
 import argparse
+import functools
 import math
 import os
 import sys
 import time
+
+from .batch import Deferred
 
 #: input extensions and what reads them
 CAD_EXTENSIONS = (".step", ".stp", ".brep", ".dxf", ".svg")
@@ -58,9 +62,15 @@ def build_parser() -> argparse.ArgumentParser:
     m = sub.add_parser("mesh", help="mesh a CAD/.poly/python file", description="Mesh INPUT: "
                        ".step/.stp/.brep (a face, or all faces: they must be coplanar), .dxf, .svg, "
                        "a Triangle .poly, or a python file that calls show_object(obj) or sets result.")
-    m.add_argument("input", metavar="INPUT")
+    m.add_argument("input", metavar="INPUT", nargs="+", help="one input, or several (a batch: "
+                   "-o is then a folder, each written as NAME.msh)")
     m.add_argument("-o", "--output", metavar="OUTPUT", help="mesh file: .msh (default "
-                   "INPUT's name with .msh), .vtu, .vtk, .xdmf, .mesh, .med, .obj")
+                   "INPUT's name with .msh), .vtu, .vtk, .xdmf, .mesh, .med, .obj; for a batch, "
+                   "the folder (default .)")
+    m.add_argument("--jobs", type=int, metavar="N", help="a batch on N worker processes "
+                   "(default: one per core)")
+    m.add_argument("--scheduler", metavar="ADDRESS", help="send the batch to a Dask scheduler "
+                   "(e.g. tcp://host:8786; needs dask.distributed)")
     m.add_argument("--min-angle", type=float, metavar="DEG", help="smallest angle kappa, degrees "
                    "(default 20.7, the proven bound)")
     m.add_argument("--max-area", type=_positive, metavar="A", help="largest triangle area")
@@ -233,9 +243,12 @@ def _mesh_options(args):
                 coarsen=args.coarsen, max_points=args.max_points,
                 max_deflection=args.max_deflection)
     if args.size is not None:
-        h = float(args.size)
-        opts["size"] = lambda x, y: h
+        opts["size"] = functools.partial(_constant_size, float(args.size))  # pickles, for --jobs
     return opts
+
+
+def _constant_size(h, x, y):
+    return h
 
 
 def _write(m, out, args):
@@ -274,6 +287,9 @@ def _check_outputs(out, picture):
 
 
 def cmd_mesh(args) -> int:
+    if len(args.input) > 1 or args.jobs is not None or args.scheduler is not None:
+        return cmd_mesh_many(args)
+    args.input = args.input[0]
     from .api import mesh
     from .errors import CADError, CornerlopError
 
@@ -303,6 +319,98 @@ def cmd_mesh(args) -> int:
         written.append(args.plot)
     _say(args, f"{summary(m, t2 - t1)} (reading {t1 - t0:.2f} s)", f"wrote {', '.join(written)}")
     return 0
+
+
+# ---------------------------------------------------------------------------------------------
+# a batch: several inputs, on worker processes or a Dask cluster
+
+
+class _InputFile(Deferred):
+    """An input file, read on the worker (``mesh_many`` sends the path, not the shapes)."""
+
+    def __init__(self, path, faces):
+        self.path, self.faces = path, faces
+
+    def load(self):
+        return load(self.path, faces=self.faces)
+
+
+def _batch_outputs(args):
+    """The output folder and one ``NAME.msh`` per input; refuses what a batch cannot do."""
+    from .errors import InputError
+
+    folder = args.output or "."
+    if os.path.splitext(folder)[1].lower() in (".msh", ".vtu", ".vtk", ".xdmf", ".mesh", ".med", ".obj"):
+        raise InputError(f"-o {folder}: a batch of {len(args.input)} inputs writes into a folder, "
+                         "one NAME.msh per input; give a folder")
+    if args.plot:
+        raise InputError("--plot applies to one input, not to a batch")
+    if args.jobs is not None and args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.jobs is not None and args.scheduler is not None:
+        raise InputError("--jobs and --scheduler exclude each other (the cluster has its workers)")
+    outs, seen = [], {}
+    for path in args.input:
+        name = os.path.splitext(os.path.basename(path))[0]
+        if name in seen:
+            raise InputError(f"{seen[name]} and {path} would both be written to "
+                             f"{os.path.join(folder, name + '.msh')}")
+        seen[name] = path
+        outs.append(os.path.join(folder, name + ".msh"))
+    if os.path.exists(folder) and not os.path.isdir(folder):
+        raise InputError(f"-o {folder}: not a folder")
+    os.makedirs(folder, exist_ok=True)
+    return outs
+
+
+def _scheduler(address):
+    from .errors import InputError
+
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise InputError(f"--scheduler needs dask.distributed ({exc}); pip install "
+                         "'cad_cornerlop[dask]'") from exc
+    try:
+        return Client(address, timeout=30)
+    except (OSError, TimeoutError) as exc:
+        raise InputError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from exc
+
+
+def cmd_mesh_many(args) -> int:
+    """Mesh every input on workers, write ``FOLDER/NAME.msh`` each, one line per input and a
+    summary; exit status 1 if any input failed."""
+    from .batch import mesh_many
+
+    outs = _batch_outputs(args)
+    faces = tuple(args.face) if args.face else None
+    client = _scheduler(args.scheduler) if args.scheduler else None
+    t0 = time.perf_counter()
+    n_ok = n_tri = 0
+    try:
+        results = mesh_many([_InputFile(p, faces) for p in args.input], _mesh_options(args),
+                            executor=client, jobs=None if client else args.jobs,
+                            progress=False if args.quiet else None)
+        for path, out, m in zip(args.input, outs, results):
+            if not isinstance(m, Exception):
+                try:
+                    _write(m, out, args)
+                except Exception as exc:  # a file that cannot be written fails this input only
+                    m = exc
+            _status(args, "")
+            if isinstance(m, Exception):
+                sys.stderr.write(f"cornerlop: error: {path}: {_one_line(m)}\n")
+                continue
+            n_ok += 1
+            n_tri += m.n_triangles
+            _say(args, f"{path}: {summary(m, m.stats['seconds'])} -> {out}")
+    finally:
+        if client is not None:
+            client.close()
+    n = len(args.input)
+    _say(args, f"meshed {n_ok} of {n} inputs ({n - n_ok} refused), {n_tri} triangles, "
+               f"{time.perf_counter() - t0:.2f} s")
+    return 0 if n_ok == n else 1
 
 
 def cmd_demo(args) -> int:
