@@ -4,7 +4,7 @@
   circular arcs), the usual first CAD part;
 - :func:`naca4`: a NACA 4-digit airfoil from its formula, as one cubic B-spline whose only
   corner is the sharp trailing edge, in a far-field box; :func:`graded_size` grades the mesh
-  towards it;
+  towards it; :func:`naca4_family` the codes of a sweep over camber and thickness;
 - :func:`mock_airfoil`: the idea of Figure 1 of Pav & Walkington, a "mock air foil" of a
   circular nose and two cubic Beziers meeting at an acute trailing edge, with an elliptic flap;
 - :func:`tangent_curves`: Figure 4's situation, five curves meeting at one point at zero
@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -163,6 +164,19 @@ def naca4(code="2412", n=40, box=(-2.0, -1.5, 3.0, 1.5), cuts=(0.03, 0.5, 0.97))
     return PRCC.from_faces([[_box(x0, y0, x1, y1), naca4_curve(code, n, cuts)]], region_names=["fluid"])
 
 
+def naca4_family(cambers=range(0, 8), thicknesses=range(6, 31, 2), position=4) -> list:
+    """The 4-digit codes of a sweep: every camber (% chord, at ``position`` tenths of the
+    chord) with every thickness (% chord); a symmetric section is ``00tt``.
+
+    Examples
+    --------
+    >>> codes = naca4_family()
+    >>> len(codes), codes[0], codes[-1]
+    (104, '0006', '7430')
+    """
+    return [f"{m}{position if m else 0}{t:02d}" for m in cambers for t in thicknesses]
+
+
 def graded_size(h_near=0.02, h_far=0.4, grade=0.3, chord=((0.0, 0.0), (1.0, 0.0))):
     """A size function ``size(x, y)``: ``h_near`` on the chord segment, growing by ``grade``
     per unit distance, capped at ``h_far``.
@@ -174,17 +188,17 @@ def graded_size(h_near=0.02, h_far=0.4, grade=0.3, chord=((0.0, 0.0), (1.0, 0.0)
     [0.02, 0.32, 0.4]
     """
     a, b = np.asarray(chord[0], float), np.asarray(chord[1], float)
-    ab = b - a
     if not (0 < h_near <= h_far) or grade < 0:
         raise InputError(f"graded_size: need 0 < h_near <= h_far and grade >= 0, got {h_near}, {h_far}, {grade}")
+    # a partial of a module-level function, not a closure: it pickles (cl.mesh_many's workers)
+    return functools.partial(_graded_size, a, b - a, h_near, h_far, grade)
 
-    def size(x, y):
-        px, py = np.asarray(x, float) - a[0], np.asarray(y, float) - a[1]
-        s = np.clip((px * ab[0] + py * ab[1]) / float(ab @ ab), 0.0, 1.0)
-        d = np.hypot(px - s * ab[0], py - s * ab[1])
-        return np.minimum(h_far, h_near + grade * d)
 
-    return size
+def _graded_size(a, ab, h_near, h_far, grade, x, y):
+    px, py = np.asarray(x, float) - a[0], np.asarray(y, float) - a[1]
+    s = np.clip((px * ab[0] + py * ab[1]) / float(ab @ ab), 0.0, 1.0)
+    d = np.hypot(px - s * ab[0], py - s * ab[1])
+    return np.minimum(h_far, h_near + grade * d)
 
 
 def mock_airfoil(box=(-1.0, -1.0, 2.5, 1.0)):
