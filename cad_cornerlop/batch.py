@@ -102,7 +102,7 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
     >>> shapes = [shapely.box(0, 0, 1, 1), shapely.Point(0, 0), shapely.box(0, 0, 2, 1)]
     >>> out = list(cl.mesh_many(shapes, executor="serial", max_area=0.1))
     >>> [type(r).__name__ for r in out]
-    ['Mesh', 'GeometryError', 'Mesh']
+    ['Mesh', 'InputError', 'Mesh']
     """
     kwargs = _options(options, overrides)
     kind = _executor_kind(executor)
@@ -330,64 +330,73 @@ def _loads_result(data):
 # scheduling
 
 
-def _submit(pool, kind, task):
-    fn, args = task
+def _workers(pool, kind) -> int:
     if kind == "dask":
-        return pool.submit(fn, *args, pure=False)
-    return pool.submit(fn, *args)
+        return max(1, sum(pool.nthreads().values()))
+    return getattr(pool, "_max_workers", None) or os.cpu_count() or 1
+
+
+def _chunks(todo, n_workers, threads):
+    """The first item alone (it fills the numba cache), then chunks of the rest: a task per
+    item costs a round trip (milliseconds on Dask), so an item that meshes in milliseconds goes
+    with others; at least 8 chunks per worker keep the load balanced."""
+    first, rest = todo[:1], todo[1:]
+    size = 1 if threads else max(1, min(16, len(rest) // (8 * n_workers)))
+    return [first] * bool(first) + [rest[k:k + size] for k in range(0, len(rest), size)]
+
+
+def _run_chunk(tasks):
+    """On the worker: the tasks of one chunk, one after the other."""
+    return [fn(*args) for fn, args in tasks]
 
 
 def _in_order(pool, kind, tasks, bar):
     """Submit the tasks (the first alone, so that one worker fills the numba cache for the
-    others), then yield each result as soon as it and all before it are in."""
-    results = {}
-    pending = {}
-    ready = [i for i, t in enumerate(tasks) if isinstance(t, Exception)]
-    for i in ready:
-        results[i] = tasks[i]
-        bar.done(tasks[i])
+    others, then the rest in chunks), and yield each result as soon as it and all before it
+    are in."""
+    results, pending = {}, {}
+    for i, t in enumerate(tasks):
+        if isinstance(t, Exception):
+            results[i] = t
+            bar.done(t)
     todo = [i for i, t in enumerate(tasks) if not isinstance(t, Exception)]
-    nxt = 0
+    chunks = _chunks(todo, _workers(pool, kind), kind == "threads")
+
+    def submit(chunk):
+        args = ([tasks[i] for i in chunk],)
+        fut = pool.submit(_run_chunk, *args, pure=False) if kind == "dask" else pool.submit(_run_chunk, *args)
+        pending[fut] = chunk
 
     def collect(fut):
-        i = pending.pop(fut)
+        chunk = pending.pop(fut)
         try:
-            out = fut.result()
+            outs = fut.result()
         except Exception as exc:  # the worker died, or the executor failed the task
-            out = TransportError(f"item {i}: the worker failed: {type(exc).__name__}: {exc}")
-        if kind != "threads" and isinstance(out, bytes):
-            out = _loads_result(out)
-        results[i] = out
-        bar.done(out)
+            outs = [TransportError(f"item {i}: the worker failed: {type(exc).__name__}: {exc}")
+                    for i in chunk]
+        for i, out in zip(chunk, outs):
+            if kind != "threads" and isinstance(out, bytes):
+                out = _loads_result(out)
+            results[i] = out
+            bar.done(out)
 
+    nxt = 0
     try:
-        if todo:
-            first = _submit(pool, kind, tasks[todo[0]])
-            pending[first] = todo[0]
-            _wait_one(first, kind)
-            collect(first)
-        for i in todo[1:]:
-            pending[_submit(pool, kind, tasks[i])] = i
+        if chunks:
+            submit(chunks[0])
+            collect(next(iter(pending)))  # waits for it
+        for chunk in chunks[1:]:
+            submit(chunk)
+        done = iter(_as_completed(list(pending), kind))  # one iterator: O(n) bookkeeping
         while nxt < len(tasks):
-            while nxt in results:
+            if nxt in results:
                 yield results.pop(nxt)
                 nxt += 1
-            if nxt >= len(tasks):
-                break
-            for fut in _as_completed(list(pending), kind):
-                collect(fut)
-                if nxt in results:
-                    break
+            else:
+                collect(next(done))
     finally:
         for fut in list(pending):
             fut.cancel()
-
-
-def _wait_one(fut, kind):
-    try:
-        fut.result()
-    except Exception:
-        pass  # collect() turns it into the item's error
 
 
 def _as_completed(futs, kind):

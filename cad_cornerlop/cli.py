@@ -329,7 +329,7 @@ class _InputFile(Deferred):
     """An input file, read on the worker (``mesh_many`` sends the path, not the shapes)."""
 
     def __init__(self, path, faces):
-        self.path, self.faces = path, faces
+        self.path, self.faces = os.path.abspath(path), faces  # a worker's folder may differ
 
     def load(self):
         return load(self.path, faces=self.faces)

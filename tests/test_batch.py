@@ -290,3 +290,29 @@ def test_airfoil_sweep_example(tmp_path):
         assert -5e-4 < excess < 5e-3, (code, excess)
     for k in (0, 3):  # the workers' meshes are the ones made here
         same_mesh(r["meshes"][k], cl.mesh(demo.naca4(codes[k]), **ex.options()))
+
+
+def test_cli_batch_on_the_dask_scheduler(dask_client, tmp_path, capsys):
+    from cad_cornerlop.cli import main
+
+    a, b = tmp_path / "tri.poly", tmp_path / "quad.poly"
+    _poly(a, [(0, 0), (1, 0), (0.3, 0.8)])
+    _poly(b, [(0, 0), (2, 0), (2, 1), (0, 1)])
+    addr = dask_client.scheduler.address
+    rc = main(["mesh", str(a), str(b), "-o", str(tmp_path / "out"), "--scheduler", addr,
+               "--max-area", "0.02"])
+    o, e = capsys.readouterr()
+    assert rc == 0, e
+    assert "meshed 2 of 2 inputs (0 refused)" in o.splitlines()[-1]
+    for path in (a, b):
+        m = cl.mesh(str(path), max_area=0.02)
+        np.testing.assert_array_equal(cl.read(tmp_path / "out" / f"{path.stem}.msh").points[:, :2], m.points)
+
+
+def test_progress_bar_on_request(capsys):
+    srcs = [shapely.box(0, 0, 1, 1), shapely.Point(0, 0)]
+    list(cl.mesh_many(srcs, executor="serial", progress=True))
+    err = capsys.readouterr().err
+    assert err.rstrip().endswith("meshed 2/2, 1 failed, 0 s, ~0 s left")
+    list(cl.mesh_many(srcs, executor="serial"))  # not a terminal: nothing
+    assert capsys.readouterr().err == ""

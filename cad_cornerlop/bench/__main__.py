@@ -8,6 +8,7 @@ import sys
 BENCHMARKS = {
     "delaunay": "cad_cornerlop.bench.delaunay",
     "refine": "cad_cornerlop.bench.refine",
+    "batch": "cad_cornerlop.bench.batch",
 }
 
 

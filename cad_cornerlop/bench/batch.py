@@ -1,0 +1,199 @@
+"""Batch throughput: the NACA 4-digit sweep by ``mesh_many`` serial, on a process pool and on a
+two-worker Dask LocalCluster; the overhead per item of each on a tiny mesh.
+
+``python -m cad_cornerlop.bench batch [--jobs 2] [--repeat 3] [--only sweep,overhead]``
+
+- sweep: the 104 airfoils of ``demo.naca4_family()`` in the far-field box, with the options of
+  ``examples/airfoil_sweep.py`` (min_angle 25, ``demo.graded_size(0.015, 0.3, 0.25)``): meshes per second and triangles
+  per second of each way, the speed-up over serial (goals: >= 1.7 for ``--jobs 2``, >= 1.6 for
+  two Dask workers, on a 2-core machine), and a check that every mesh is identical (points,
+  triangles, edges) to the serial one;
+- overhead: ``--tiny`` unit squares of a few triangles: (time - serial time) / items for the
+  pool and for Dask, start-up included.
+
+Times are the best of ``--repeat`` runs (by wall clock), after a warm-up. Beside the wall clock,
+the CPU seconds of every process of a run (this one, the pool's or Dask's workers and nannies)
+give what the run would take on ``--jobs`` cores of its own; on a machine shared with other work
+only those are trustworthy (the load average is printed). The sources are built before the
+clock starts. Dask needs ``dask[distributed]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import time
+
+import numpy as np
+
+#: the options of examples/airfoil_sweep.py: min angle 25, graded_size(0.015, 0.3, 0.25)
+MIN_ANGLE, GRADING = 25.0, (0.015, 0.3, 0.25)
+_ARRAYS = ("points", "triangles", "regions", "edges", "edge_curve", "edge_param")
+
+
+def _same(a, b) -> bool:
+    return all(np.array_equal(getattr(a, k), getattr(b, k)) for k in _ARRAYS)
+
+
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _dask_cpu(client) -> float:
+    """CPU seconds so far of the Dask workers and their nannies (separate processes)."""
+    def own():
+        import psutil
+
+        total = 0.0
+        for p in (psutil.Process(), psutil.Process().parent()):
+            t = p.cpu_times()
+            total += t.user + t.system
+        return total
+
+    return sum(client.run(own).values())
+
+
+def _measure(run, repeat, other_cpu):
+    """Best of ``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results)``, cpu
+    the CPU seconds of this process plus ``other_cpu()`` (the workers) over that run."""
+    best = (np.inf, np.inf, None)
+    for _ in range(repeat):
+        w0, c0, o0 = time.perf_counter(), time.process_time(), other_cpu()
+        res = run()
+        w, c = time.perf_counter() - w0, time.process_time() - c0 + other_cpu() - o0
+        if w < best[0]:
+            best = (w, c, res)
+    return best
+
+
+def _dask_cluster(n):
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                           dashboard_address=None, worker_dashboard_address=None)
+    return cluster, Client(cluster)
+
+
+def _cache_stats():
+    """On a worker: numba cache hits and misses of the refinement kernels it loaded."""
+    from ..refine import _kernel as K
+
+    hits = misses = 0
+    for f in (K.setup, K.run):
+        st = f.stats
+        hits += sum(st.cache_hits.values())
+        misses += sum(st.cache_misses.values())
+    return hits, misses
+
+
+def sweep(jobs, repeat, use_dask=True):
+    """The sweep serial, on ``jobs`` processes, on ``jobs`` Dask workers. Besides the wall
+    clock, the CPU seconds of all the processes of each run (this one, which also hosts the
+    Dask scheduler, and the workers) give the speed-up the run would have on ``jobs`` cores of
+    its own: serial CPU / ((all CPU + the first item's, which runs alone) / jobs)."""
+    import cad_cornerlop as cl
+    from cad_cornerlop import demo
+
+    codes = demo.naca4_family()
+    options = {"min_angle": MIN_ANGLE, "size": demo.graded_size(*GRADING)}
+    t0 = time.process_time()
+    srcs = [demo.naca4(c) for c in codes]
+    build = time.process_time() - t0
+    for s in srcs[:2]:  # warm-up: compile / load the kernels here
+        cl.mesh(s, **options)
+    runs = {"serial": (lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False)),
+                       lambda: 0.0),
+            f"--jobs {jobs}": (lambda: list(cl.mesh_many(srcs, options, jobs=jobs, progress=False)),
+                               _children_cpu)}
+    cluster = client = None
+    if use_dask:
+        try:
+            cluster, client = _dask_cluster(jobs)
+        except ImportError as exc:
+            print(f"dask: skipped ({exc})")
+        else:
+            runs[f"dask, {jobs} workers"] = (
+                lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
+                lambda: _dask_cpu(client))
+    print(f"sweep: {len(srcs)} NACA airfoils, min angle {MIN_ANGLE}, graded_size{GRADING}, best "
+          f"of {repeat} (building the sources: {build:.2f} s CPU, not counted); "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    base = None
+    try:
+        for name, (run, other) in runs.items():
+            wall, cpu, out = _measure(run, repeat, other)
+            bad = [m for m in out if isinstance(m, Exception)]
+            ok = [m for m in out if not isinstance(m, Exception)]
+            tri = sum(m.n_triangles for m in ok)
+            if base is None:
+                base, serial = (wall, cpu), out
+                same, est = "(the reference)", cpu
+            else:
+                n_same = sum(isinstance(a, cl.Mesh) and isinstance(b, cl.Mesh) and _same(a, b)
+                             for a, b in zip(out, serial))
+                same = f"identical to serial: {n_same}/{len(out)}"
+                first = out[0].stats["cpu_seconds"] if ok else 0.0
+                est = (cpu + first) / jobs
+            print(f"  {name:16s} wall {wall:6.2f} s ({len(ok) / wall:5.1f} meshes/s, "
+                  f"{tri / wall:7.0f} triangles/s, x{base[0] / wall:4.2f});  CPU {cpu:6.2f} s, "
+                  f"on {1 if base[1] == cpu else jobs} core(s) of its own {est:5.2f} s "
+                  f"({len(ok) / est:5.1f} meshes/s, {tri / est:7.0f} triangles/s, "
+                  f"x{base[1] / est:4.2f});  load {os.getloadavg()[0]:.1f};  {len(bad)} failed;  {same}")
+        if client is not None:
+            print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
+    finally:
+        if client is not None:
+            client.close()
+            cluster.close()
+
+
+def overhead(repeat, n, use_dask=True):
+    """Per item, over serial: the CPU (all processes) and the wall time of a process pool and
+    of Dask, one worker each, on ``n`` unit squares."""
+    import shapely
+
+    import cad_cornerlop as cl
+
+    srcs = [shapely.box(0, 0, 1, 1)] * n
+    kw = {"max_area": 0.5}
+    tri = cl.mesh(srcs[0], **kw).n_triangles
+    w_s, c_s, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor="serial", progress=False)),
+                           repeat, lambda: 0.0)
+    print(f"overhead: {n} unit squares of {tri} triangles; serial {1e3 * w_s / n:.3f} ms wall, "
+          f"{1e3 * c_s / n:.3f} ms CPU per item; load average {os.getloadavg()[0]:.1f}")
+    w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, jobs=1, progress=False)), repeat,
+                       _children_cpu)
+    print(f"  process pool, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU, +{1e3 * (w - w_s) / n:.3f} "
+          "ms wall per item (pool start-up included)")
+    if use_dask:
+        try:
+            cluster, client = _dask_cluster(1)
+        except ImportError as exc:
+            print(f"  dask: skipped ({exc})")
+            return
+        try:
+            w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
+                               repeat, lambda: _dask_cpu(client))
+            print(f"  dask, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU, +{1e3 * (w - w_s) / n:.3f} "
+                  "ms wall per item (cluster already up)")
+        finally:
+            client.close()
+            cluster.close()
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench batch", description=__doc__.splitlines()[0])
+    p.add_argument("--jobs", type=int, default=2, help="worker processes / Dask workers (default 2)")
+    p.add_argument("--repeat", type=int, default=3, help="runs of each, the best is kept (default 3)")
+    p.add_argument("--tiny", type=int, default=200, help="items of the overhead run (default 200)")
+    p.add_argument("--only", default="sweep,overhead", help="comma-separated: sweep, overhead")
+    p.add_argument("--no-dask", action="store_true", help="skip the Dask runs")
+    a = p.parse_args(argv)
+    parts = set(a.only.split(","))
+    if "sweep" in parts:
+        sweep(a.jobs, a.repeat, not a.no_dask)
+    if "overhead" in parts:
+        overhead(a.repeat, a.tiny, not a.no_dask)
+    return 0
