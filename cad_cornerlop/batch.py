@@ -133,7 +133,7 @@ def _results(tasks, kwargs, kind, executor, n_jobs, bar):
                 yield out
             return
         own = executor is None
-        pool = ProcessPoolExecutor(max_workers=n_jobs) if own else executor
+        pool = ProcessPoolExecutor(max_workers=n_jobs, mp_context=_mp_context()) if own else executor
         try:
             yield from _in_order(pool, kind, tasks, bar)
         finally:
@@ -206,6 +206,17 @@ def _executor_kind(executor) -> str:
         return "dask"
     raise InputError(f"executor must be None, 'serial', a concurrent.futures.Executor or a "
                      f"dask.distributed.Client, got {type(executor).__name__}")
+
+
+def _mp_context():
+    """The platform's way to start workers, except fork while other threads run (a Dask client,
+    say): a child forked then can inherit a lock held by one of them. Forked workers share the
+    kernels compiled here; forkserver's load them from the numba disk cache."""
+    import multiprocessing as mp
+
+    if mp.get_start_method(allow_none=False) == "fork" and threading.active_count() > 1:
+        return mp.get_context("forkserver")
+    return mp.get_context()
 
 
 def _jobs(jobs) -> int:
