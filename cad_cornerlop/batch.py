@@ -110,6 +110,11 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
         raise InputError("mesh_many: jobs sets the size of the default process pool; "
                          "with an executor, size the executor instead")
     n_jobs = _jobs(jobs)
+    from .prcc import PRCC
+
+    if isinstance(sources, (str, bytes, os.PathLike, PRCC)) or not hasattr(sources, "__iter__"):
+        raise InputError(f"mesh_many takes an iterable of sources, got one {type(sources).__name__}: "
+                         "put it in a list, or use cl.mesh")
     items = list(sources)
     if kind == "serial":
         tasks = items

@@ -100,6 +100,8 @@ def test_options_are_checked_before_anything_runs():
         cl.mesh_many([shapely.box(0, 0, 1, 1)], boundaries={"left": [object()]})
     with pytest.raises(cl.InputError, match="executor"):
         cl.mesh_many([shapely.box(0, 0, 1, 1)], executor="threads")
+    with pytest.raises(cl.InputError, match="iterable of sources"):
+        cl.mesh_many("part.step")  # not one file per character
 
 
 def test_mesh_pickles_as_arrays():
