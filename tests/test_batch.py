@@ -191,6 +191,9 @@ def test_unpicklable_size_goes_by_cloudpickle_and_a_user_executor():
 @pytest.fixture(scope="module")
 def dask_client():
     distributed = pytest.importorskip("distributed")
+    import dask
+
+    dask.config.set({"distributed.worker.profile.enabled": False})  # as the benchmark
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None, worker_dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:

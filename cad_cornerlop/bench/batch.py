@@ -11,7 +11,7 @@ two-worker Dask LocalCluster; the overhead per item of each on a tiny mesh.
 - overhead: ``--tiny`` unit squares of a few triangles: (time - serial time) / items for the
   pool and for Dask, start-up included.
 
-Times are the best of ``--repeat`` runs (by wall clock), after a warm-up. Beside the wall clock,
+Times are the least of ``--repeat`` runs (wall clock and CPU each), after a warm-up. Beside the wall clock,
 the CPU seconds of every process of a run (this one, the pool's or Dask's workers and nannies)
 give what the run would take on ``--jobs`` cores of its own; on a machine shared with other work
 only those are trustworthy (the load average is printed). The sources are built before the
@@ -56,21 +56,34 @@ def _dask_cpu(client) -> float:
 
 
 def _measure(run, repeat, other_cpu):
-    """Best of ``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results)``, cpu
-    the CPU seconds of this process plus ``other_cpu()`` (the workers) over that run."""
-    best = (np.inf, np.inf, None)
+    """``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results)``, the least
+    wall time and the least CPU seconds (each the least disturbed by other work), cpu the CPU
+    of this process plus ``other_cpu()`` (the workers) over a run."""
+    wall, cpu, out = np.inf, np.inf, None
     for _ in range(repeat):
         w0, c0, o0 = time.perf_counter(), time.process_time(), other_cpu()
-        res = run()
-        w, c = time.perf_counter() - w0, time.process_time() - c0 + other_cpu() - o0
-        if w < best[0]:
-            best = (w, c, res)
-    return best
+        out = run()
+        wall = min(wall, time.perf_counter() - w0)
+        cpu = min(cpu, time.process_time() - c0 + other_cpu() - o0)
+    return wall, cpu, out
+
+
+def _idle_rate(client, seconds=3.0) -> float:
+    """CPU seconds per second that the Dask processes (scheduler here, workers, nannies) spend
+    doing nothing: heartbeats and monitors, which grow with the wall clock, not the work."""
+    c0, o0, w0 = time.process_time(), _dask_cpu(client), time.perf_counter()
+    time.sleep(seconds)
+    return (time.process_time() - c0 + _dask_cpu(client) - o0) / (time.perf_counter() - w0)
 
 
 def _dask_cluster(n):
+    """A LocalCluster of ``n`` single-thread worker processes, without Dask's statistical
+    profiler (it samples the worker threads every 10 ms: the meshes took twice the wall time
+    with it here, on a loaded machine)."""
+    import dask
     from distributed import Client, LocalCluster
 
+    dask.config.set({"distributed.worker.profile.enabled": False})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, worker_dashboard_address=None)
     return cluster, Client(cluster)
@@ -92,7 +105,10 @@ def sweep(jobs, repeat, use_dask=True):
     """The sweep serial, on ``jobs`` processes, on ``jobs`` Dask workers. Besides the wall
     clock, the CPU seconds of all the processes of each run (this one, which also hosts the
     Dask scheduler, and the workers) give the speed-up the run would have on ``jobs`` cores of
-    its own: serial CPU / ((all CPU + the first item's, which runs alone) / jobs)."""
+    its own: serial CPU / ((all CPU + the first item's, which runs alone) / jobs). For Dask the
+    idle CPU of its processes (measured beforehand, per second of wall clock) is taken out of
+    the run's CPU and put back at the estimated wall clock: T = (CPU - idle * wall + first) /
+    (jobs - idle)."""
     import cad_cornerlop as cl
     from cad_cornerlop import demo
 
@@ -103,50 +119,52 @@ def sweep(jobs, repeat, use_dask=True):
     build = time.process_time() - t0
     for s in srcs[:2]:  # warm-up: compile / load the kernels here
         cl.mesh(s, **options)
-    runs = {"serial": (lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False)),
-                       lambda: 0.0),
-            f"--jobs {jobs}": (lambda: list(cl.mesh_many(srcs, options, jobs=jobs, progress=False)),
-                               _children_cpu)}
-    cluster = client = None
-    if use_dask:
-        try:
-            cluster, client = _dask_cluster(jobs)
-        except ImportError as exc:
-            print(f"dask: skipped ({exc})")
-        else:
-            runs[f"dask, {jobs} workers"] = (
-                lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
-                lambda: _dask_cpu(client))
-    print(f"sweep: {len(srcs)} NACA airfoils, min angle {MIN_ANGLE}, graded_size{GRADING}, best "
+    print(f"sweep: {len(srcs)} NACA airfoils, min angle {MIN_ANGLE}, graded_size{GRADING}, least "
           f"of {repeat} (building the sources: {build:.2f} s CPU, not counted); "
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    base = None
+    serial = None
+
+    def report(name, run, other, idle=None):
+        nonlocal serial
+        wall, cpu, out = _measure(run, repeat, other)
+        ok = [m for m in out if not isinstance(m, Exception)]
+        tri = sum(m.n_triangles for m in ok)
+        first = out[0].stats["cpu_seconds"] if ok else 0.0
+        if serial is None:
+            serial, same, est, cores = (wall, cpu, out), "(the reference)", cpu, 1
+        else:
+            n_same = sum(isinstance(a, cl.Mesh) and isinstance(b, cl.Mesh) and _same(a, b)
+                         for a, b in zip(out, serial[2]))
+            same, cores = f"identical to serial: {n_same}/{len(out)}", jobs
+            est = (cpu + first) / jobs if idle is None else (cpu - idle * wall + first) / (jobs - idle)
+        print(f"  {name:16s} wall {wall:6.2f} s ({len(ok) / wall:5.1f} meshes/s, "
+              f"{tri / wall:7.0f} triangles/s, x{serial[0] / wall:4.2f});  CPU {cpu:6.2f} s, "
+              f"on {cores} core(s) of its own {est:5.2f} s ({len(ok) / est:5.1f} meshes/s, "
+              f"{tri / est:7.0f} triangles/s, x{serial[1] / est:4.2f});  load "
+              f"{os.getloadavg()[0]:.1f};  {len(out) - len(ok)} failed;  {same}")
+
+    report("serial", lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False)),
+           lambda: 0.0)
+    report(f"--jobs {jobs}", lambda: list(cl.mesh_many(srcs, options, jobs=jobs, progress=False)),
+           _children_cpu)
+    if not use_dask:
+        return
+    try:  # after the pool: with Dask's threads running, the pool would not fork
+        cluster, client = _dask_cluster(jobs)
+    except ImportError as exc:
+        print(f"  dask: skipped ({exc})")
+        return
     try:
-        for name, (run, other) in runs.items():
-            wall, cpu, out = _measure(run, repeat, other)
-            bad = [m for m in out if isinstance(m, Exception)]
-            ok = [m for m in out if not isinstance(m, Exception)]
-            tri = sum(m.n_triangles for m in ok)
-            if base is None:
-                base, serial = (wall, cpu), out
-                same, est = "(the reference)", cpu
-            else:
-                n_same = sum(isinstance(a, cl.Mesh) and isinstance(b, cl.Mesh) and _same(a, b)
-                             for a, b in zip(out, serial))
-                same = f"identical to serial: {n_same}/{len(out)}"
-                first = out[0].stats["cpu_seconds"] if ok else 0.0
-                est = (cpu + first) / jobs
-            print(f"  {name:16s} wall {wall:6.2f} s ({len(ok) / wall:5.1f} meshes/s, "
-                  f"{tri / wall:7.0f} triangles/s, x{base[0] / wall:4.2f});  CPU {cpu:6.2f} s, "
-                  f"on {1 if base[1] == cpu else jobs} core(s) of its own {est:5.2f} s "
-                  f"({len(ok) / est:5.1f} meshes/s, {tri / est:7.0f} triangles/s, "
-                  f"x{base[1] / est:4.2f});  load {os.getloadavg()[0]:.1f};  {len(bad)} failed;  {same}")
-        if client is not None:
-            print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
+        list(cl.mesh_many(srcs[:2 * jobs], options, executor=client, progress=False))  # warm
+        idle = _idle_rate(client)
+        print(f"  dask: {jobs} workers idle at {idle:.3f} CPU s per s (scheduler, workers, nannies)")
+        report(f"dask, {jobs} workers",
+               lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
+               lambda: _dask_cpu(client), idle)
+        print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
     finally:
-        if client is not None:
-            client.close()
-            cluster.close()
+        client.close()
+        cluster.close()
 
 
 def overhead(repeat, n, use_dask=True):
@@ -174,10 +192,13 @@ def overhead(repeat, n, use_dask=True):
             print(f"  dask: skipped ({exc})")
             return
         try:
+            list(cl.mesh_many(srcs[:4], kw, executor=client, progress=False))  # warm
+            idle = _idle_rate(client)
             w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
                                repeat, lambda: _dask_cpu(client))
-            print(f"  dask, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU, +{1e3 * (w - w_s) / n:.3f} "
-                  "ms wall per item (cluster already up)")
+            print(f"  dask, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU (+{1e3 * (c - idle * w - c_s) / n:.3f} "
+                  f"without the idle {idle:.3f} CPU s per s), +{1e3 * (w - w_s) / n:.3f} ms wall per "
+                  "item (cluster already up)")
         finally:
             client.close()
             cluster.close()
@@ -186,7 +207,7 @@ def overhead(repeat, n, use_dask=True):
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench batch", description=__doc__.splitlines()[0])
     p.add_argument("--jobs", type=int, default=2, help="worker processes / Dask workers (default 2)")
-    p.add_argument("--repeat", type=int, default=3, help="runs of each, the best is kept (default 3)")
+    p.add_argument("--repeat", type=int, default=3, help="runs of each, the least wall and CPU are kept (default 3)")
     p.add_argument("--tiny", type=int, default=200, help="items of the overhead run (default 200)")
     p.add_argument("--only", default="sweep,overhead", help="comma-separated: sweep, overhead")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask runs")
