@@ -37,8 +37,21 @@ def _same(a, b) -> bool:
 
 
 def _children_cpu() -> float:
+    """CPU seconds of this process's children so far: the ones it reaped, and (with psutil)
+    the live ones with what they reaped (a forkserver's workers are its children, not ours)."""
     r = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return r.ru_utime + r.ru_stime
+    total = r.ru_utime + r.ru_stime
+    try:
+        import psutil
+    except ImportError:
+        return total
+    for child in psutil.Process().children():
+        try:
+            t = child.cpu_times()
+        except psutil.Error:  # it ended meanwhile: counted by the next getrusage
+            continue
+        total += t.user + t.system + t.children_user + t.children_system
+    return total
 
 
 def _dask_cpu(client) -> float:
