@@ -9,6 +9,7 @@ BENCHMARKS = {
     "delaunay": "cad_cornerlop.bench.delaunay",
     "holes": "cad_cornerlop.bench.holes",
     "refine": "cad_cornerlop.bench.refine",
+    "batch": "cad_cornerlop.bench.batch",
 }
 
 
