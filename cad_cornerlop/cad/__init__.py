@@ -138,11 +138,12 @@ def from_cad(obj, *, plane=None, faces=None):
     fused, history = occ.fuse_faces(chosen)
     cx = occ.face_curves(fused, frame, size)
     alias = cx.alias + occ.history_alias(history, cx.alias)
-    lo, hi = cx.points.min(axis=0), cx.points.max(axis=0)
-    checks = occ.check_against_occ(cx.curves, cx.left, cx.right, fused, 0.5 * (lo + hi), cx.gap)
+    # Definition 1 first (a crossing is best named as one), then the complex against OCC
     prcc = PRCC(cx.points, cx.curves, cx.ends, cx.left, cx.right,
                 region_names=[f"region{f}" for f in range(len(fused))], source=cx.source,
                 tol=max(TOL_REL * size, 4.0 * cx.gap))
+    lo, hi = cx.points.min(axis=0), cx.points.max(axis=0)
+    checks = occ.check_against_occ(cx.curves, cx.left, cx.right, fused, 0.5 * (lo + hi), cx.gap)
     prcc.cad_areas = np.array([c.occ_area for c in checks])  # Mesh.verify() checks the mesh against them
     info = CadInfo(plane=tuple(frame), edges=cx.edges, faces=fused, tol=tol, checks=checks,
                    _alias=alias, _face_alias=[(f, k) for k, f in enumerate(chosen)])

@@ -737,7 +737,9 @@ def _place_point(v, members, curves):
     for j in rigid:
         (k, e), t = members[j], feet[j][1]
         crv = curves[k]
-        if t != (crv.t1 if e else crv.t0):
+        # a foot that moves the end by more than the ends disagree is another branch of the
+        # curve (next to a cusp the curve doubles back): the end then stays where it is
+        if t != (crv.t1 if e else crv.t0) and float(np.abs(crv.point(t) - ends[j]).max()) <= 2.0 * spread:
             curves[k] = crv.sub(crv.t0, t) if e else crv.sub(t, crv.t1)
     return p
 

@@ -77,7 +77,7 @@ def deflection_length(curves, delta, samples=64):
     a circle of radius 1/k whose sagitta is ``delta``, k the curve's largest curvature (exact for
     circular arcs; for other curves the turning of the tangent over ``samples`` equal parameter
     steps divided by their chord, the largest of these, times 1.25 for what falls between the
-    samples). Lines: inf."""
+    samples). Lines, and curves no more curved than 1/delta: inf."""
     out = np.full(len(curves), np.inf)
     for c, crv in enumerate(curves):
         kind = getattr(crv, "kind", -1)
@@ -93,9 +93,9 @@ def deflection_length(curves, delta, samples=64):
             step = np.hypot(*np.diff(p, axis=0).T)
             with np.errstate(divide="ignore", invalid="ignore"):
                 k = 1.25 * float(np.nanmax(np.where(step > 0, turn / step, 0.0)))
-        r = 1.0 / k if k > 0 else np.inf
-        if np.isfinite(r):
-            out[c] = 2.0 * math.sqrt(max(2.0 * r * delta - delta * delta, 0.0)) if delta < r else 2.0 * r
+        r = 1.0 / k if k > 0 else np.inf  # k = inf or nan (a cusp at an end): no bound from it
+        if delta < r < np.inf:  # radius <= delta: even a half circle keeps within delta
+            out[c] = 2.0 * math.sqrt(2.0 * r * delta - delta * delta)
     return out
 
 
