@@ -3,7 +3,7 @@
 The set-up of a complex with thousands of curves (curve ends, tangents, the directions around
 each point) asks for a few points on every curve; one Python call per curve costs more than
 the refinement. ``points_at`` evaluates them all in one call with the same kernel
-(``_eval._eval``) as ``PackedCurve.point`` / ``tangent``, so the results agree bit for bit.
+(``_eval._eval``) as ``PackedCurve.point``, so the points agree bit for bit.
 """
 
 import numpy as np
@@ -15,8 +15,9 @@ from .base import PackedCurve
 
 @njit(cache=True)
 def points_at(kind, off, data, curve, ts, derivative):
-    """Points (derivatives when ``derivative``) ``(k, 2) float64`` of packed curve ``curve[i]``
-    at ``ts[i]``; ``kind, off, data`` as from ``pack_curves`` (no PYTHON records)."""
+    """Points (derivatives when ``derivative``: ``_eval._eval``'s, the right-hand limit at a
+    knot, not ``curve.tangent``'s one-sided end value) ``(k, 2) float64`` of packed curve
+    ``curve[i]`` at ``ts[i]``; ``kind, off, data`` as from ``pack_curves`` (no PYTHON records)."""
     out = np.empty((ts.shape[0], 2))
     for i in range(ts.shape[0]):
         c = curve[i]
