@@ -296,22 +296,20 @@ def segment_areas(curve, ta, tb, a, b):
     to the right of the chord ``a -> b``): what a region left of the curve has beyond its
     triangles. Closed form for conic arcs, 16-point Gauss-Legendre otherwise, taken about each
     chord's midpoint so that nothing cancels."""
+    from .curves.arc import _Conic
+    from .curves.measure import conic_sweeps
+
     o = 0.5 * (a + b)
-    if hasattr(curve, "center") and hasattr(curve, "u"):  # c + u cos t + v sin t
-        pa, pb = curve.point(ta).reshape(-1, 2), curve.point(tb).reshape(-1, 2)
-        c = curve.center[None, :] - o
-        d = pb - pa
-        uv = curve.u[0] * curve.v[1] - curve.u[1] * curve.v[0]
-        sweep = 0.5 * (c[:, 0] * d[:, 1] - c[:, 1] * d[:, 0] + uv * (tb - ta))
-        qa, qb = pa - o, pb - o  # the chord's own sweep about o
-        return sweep - 0.5 * (qa[:, 0] * qb[:, 1] - qa[:, 1] * qb[:, 0])
+    qa, qb = a - o, b - o
+    chord = 0.5 * (qa[:, 0] * qb[:, 1] - qa[:, 1] * qb[:, 0])  # the chord's own sweep about o
+    if isinstance(curve, _Conic):
+        return conic_sweeps(curve, ta, tb, o) - chord
     h = 0.5 * (tb - ta)
     t = (0.5 * (ta + tb))[:, None] + h[:, None] * _GL_NODES[None, :]
     p = np.asarray(curve.point(t.ravel()), np.float64).reshape(len(ta), -1, 2) - o[:, None, :]
     d = np.asarray(curve.tangent(t.ravel()), np.float64).reshape(len(ta), -1, 2)
     sweep = 0.5 * h * ((p[..., 0] * d[..., 1] - p[..., 1] * d[..., 0]) * _GL_WEIGHTS).sum(1)
-    qa, qb = a - o, b - o
-    return sweep - 0.5 * (qa[:, 0] * qb[:, 1] - qa[:, 1] * qb[:, 0])
+    return sweep - chord
 
 
 def _check_cad_areas(mesh, rep):

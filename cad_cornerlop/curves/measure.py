@@ -57,11 +57,8 @@ def sweep(curve, origin=(0.0, 0.0)):
     if isinstance(curve, Line):
         a, b = curve.start - o, curve.end - o
         return 0.5 * float(a[0] * b[1] - a[1] * b[0])
-    if isinstance(curve, _Conic):  # P = c + u cos t + v sin t: (P - o) x P' = (c - o) x P' + u x v
-        c = curve.center - o
-        d = curve.end - curve.start
-        uv = curve.u[0] * curve.v[1] - curve.u[1] * curve.v[0]
-        return 0.5 * float(c[0] * d[1] - c[1] * d[0] + uv * (curve.t1 - curve.t0))
+    if isinstance(curve, _Conic):
+        return float(conic_sweeps(curve, np.array([curve.t0]), np.array([curve.t1]), o[None, :])[0])
 
     def f(p, d):
         q = p - o
@@ -69,6 +66,15 @@ def sweep(curve, origin=(0.0, 0.0)):
 
     br = _breaks(curve)
     return 0.5 * sum(_quad(curve, f, a, b) for a, b in zip(br[:-1], br[1:]))
+
+
+def conic_sweeps(curve, ta, tb, origin):
+    """``(k,)`` sweeps of a conic arc (``c + u cos t + v sin t``) over ``[ta[i], tb[i]]`` about
+    ``origin[i]`` (``(k, 2)``), in closed form: ``(P - o) x P' = (c - o) x P' + u x v``."""
+    c = curve.center[None, :] - origin
+    d = np.asarray(curve.point(tb), np.float64).reshape(-1, 2) - np.asarray(curve.point(ta), np.float64).reshape(-1, 2)
+    uv = curve.u[0] * curve.v[1] - curve.u[1] * curve.v[0]
+    return 0.5 * (c[:, 0] * d[:, 1] - c[:, 1] * d[:, 0] + uv * (tb - ta))
 
 
 def length(curve):
@@ -101,4 +107,4 @@ def region_measures(curves, left, right, n_regions, origin=(0.0, 0.0)):
     return area, perim
 
 
-__all__ = ["length", "region_measures", "sweep"]
+__all__ = ["conic_sweeps", "length", "region_measures", "sweep"]
