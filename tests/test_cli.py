@@ -335,7 +335,7 @@ def _error_cases(tmp, poly, steps):
         "unreadable step": (["mesh", garbage, "-o", o], "cannot read STEP"),
         "non-planar face": (["mesh", d / "cyl.step", "-o", o, "--face", 0], "plan"),
         "non-coplanar faces": (["mesh", d / "box.step", "-o", o], "--face N"),
-        "bad selector": (["mesh", d / "part.step", "-o", o, "--face", ">>Q"], "cannot parse it at character 3"),
+        "bad selector": (["mesh", d / "part.step", "-o", o, "--face", ">>Q"], "nor a CadQuery selector string (CadQuery cannot parse it at character"),
         "selector selects nothing": (["mesh", d / "part.step", "-o", o, "--face", "%SPHERE"], "selects no face"),
         "info of a poly": (["info", poly], "a .poly file has none"),
         "directory named x.step": (["mesh", tmp / "dir.step", "-o", o], "is a directory"),
