@@ -1,4 +1,5 @@
-"""Test inputs built from exact curves (no CAD kernel needed)."""
+"""Test inputs built from exact curves (no CAD kernel needed), and one OCC face (OCP imported
+only when it is asked for)."""
 
 import math
 
@@ -77,3 +78,25 @@ def two_faces():
     left = [[Line(a, b), shared, Line(c, d), Line(d, a)]]
     right = [[Line(b, e), Line(e, f), Line(f, c), shared]]
     return PRCC.from_faces([left, right], region_names=["left", "right"])
+
+
+def offset_face():
+    """A raw OCC face whose first edge is an offset of a Bezier curve (an OCC kind without a
+    native evaluator: it becomes a PyCurve over OCC's own), closed by two lines."""
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
+    from OCP.Geom import Geom_BezierCurve, Geom_OffsetCurve
+    from OCP.gp import gp_Dir, gp_Pnt
+    from OCP.TColgp import TColgp_Array1OfPnt
+
+    poles = TColgp_Array1OfPnt(1, 4)
+    for i, (x, y) in enumerate([(0, 0), (1, 1.0), (2, -1.0), (3, 0)], start=1):
+        poles.SetValue(i, gp_Pnt(x, y, 0))
+    off = Geom_OffsetCurve(Geom_BezierCurve(poles), 0.2, gp_Dir(0, 0, 1))
+    e1 = BRepBuilderAPI_MakeEdge(off).Edge()
+    ad = BRepAdaptor_Curve(e1)
+    p0, p1 = ad.Value(ad.FirstParameter()), ad.Value(ad.LastParameter())
+    below = gp_Pnt(1.5, -3, 0)
+    e2 = BRepBuilderAPI_MakeEdge(p1, below).Edge()
+    e3 = BRepBuilderAPI_MakeEdge(below, p0).Edge()
+    return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(e1, e2, e3).Wire()).Face()

@@ -18,6 +18,8 @@ import cad_cornerlop as cl
 from cad_cornerlop.curves import PyCurve
 from cad_cornerlop.refine import _curves
 
+import shapes  # noqa: E402  (tests/shapes.py)
+
 ARRAYS = ("points", "triangles", "regions", "edges", "edge_curve", "edge_param", "curve_source",
           "lopped", "ball_radius")
 
@@ -115,23 +117,7 @@ def _offset_face():
     """A raw OCC face with an offset curve edge: that edge becomes a PyCurve over OCC's
     evaluator (nothing to pickle), so the face travels as BREP and the mesh comes back without
     its PRCC."""
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeWire
-    from OCP.Geom import Geom_BezierCurve, Geom_OffsetCurve
-    from OCP.gp import gp_Dir, gp_Pnt
-    from OCP.TColgp import TColgp_Array1OfPnt
-
-    poles = TColgp_Array1OfPnt(1, 4)
-    for i, (x, y) in enumerate([(0, 0), (1, 1.0), (2, -1.0), (3, 0)], start=1):
-        poles.SetValue(i, gp_Pnt(x, y, 0))
-    off = Geom_OffsetCurve(Geom_BezierCurve(poles), 0.2, gp_Dir(0, 0, 1))
-    e1 = BRepBuilderAPI_MakeEdge(off).Edge()
-    ad = BRepAdaptor_Curve(e1)
-    p0, p1 = ad.Value(ad.FirstParameter()), ad.Value(ad.LastParameter())
-    below = gp_Pnt(1.5, -3, 0)
-    e2 = BRepBuilderAPI_MakeEdge(p1, below).Edge()
-    e3 = BRepBuilderAPI_MakeEdge(below, p0).Edge()
-    return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(e1, e2, e3).Wire()).Face()
+    return shapes.offset_face()
 
 
 def _mixed_batch():

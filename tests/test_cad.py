@@ -19,8 +19,8 @@ from OCP.BRepBuilderAPI import (  # noqa: E402
     BRepBuilderAPI_MakeFace,
     BRepBuilderAPI_MakeWire,
 )
-from OCP.Geom import Geom_BezierCurve, Geom_OffsetCurve  # noqa: E402
-from OCP.gp import gp_Dir, gp_Pnt, gp_Vec  # noqa: E402
+from OCP.Geom import Geom_BezierCurve  # noqa: E402
+from OCP.gp import gp_Pnt, gp_Vec  # noqa: E402
 from OCP.TColgp import TColgp_Array1OfPnt  # noqa: E402
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_REVERSED  # noqa: E402
 from OCP.TopExp import TopExp_Explorer  # noqa: E402
@@ -29,6 +29,8 @@ import cad_cornerlop as cl  # noqa: E402
 from cad_cornerlop.cad import CadInfo, from_cad, read_cad_file  # noqa: E402
 from cad_cornerlop.cad import occ  # noqa: E402
 from cad_cornerlop.errors import CADError  # noqa: E402
+
+import shapes  # noqa: E402  (tests/shapes.py)
 
 # ---------------------------------------------------------------------------------------------
 # helpers: OCC's evaluation of an edge, in the frame of CadInfo.plane
@@ -168,22 +170,8 @@ def test_bspline_match_occ():
         assert "Nurbs" in _kinds(curves)  # exact, not the PyCurve fallback
 
 
-def _offset_face():
-    poles = TColgp_Array1OfPnt(1, 4)
-    for i, (x, y) in enumerate([(0, 0), (1, 1.0), (2, -1.0), (3, 0)], start=1):
-        poles.SetValue(i, gp_Pnt(x, y, 0))
-    off = Geom_OffsetCurve(Geom_BezierCurve(poles), 0.2, gp_Dir(0, 0, 1))
-    e1 = BRepBuilderAPI_MakeEdge(off).Edge()
-    ad = BRepAdaptor_Curve(e1)
-    p0, p1 = ad.Value(ad.FirstParameter()), ad.Value(ad.LastParameter())
-    below = gp_Pnt(1.5, -3, 0)
-    e2 = BRepBuilderAPI_MakeEdge(p1, below).Edge()
-    e3 = BRepBuilderAPI_MakeEdge(below, p0).Edge()
-    return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(e1, e2, e3).Wire()).Face()
-
-
 def test_offset_curve_through_pycurve():
-    _, info, curves = _all_edges_match(_offset_face())
+    _, info, curves = _all_edges_match(shapes.offset_face())
     py = [c for c in curves if type(c).__name__ == "PyCurve"]
     assert len(py) == 1
     c = py[0]
