@@ -68,6 +68,7 @@ from OCP.TopTools import TopTools_HSequenceOfShape, TopTools_IndexedMapOfShape
 
 from ..curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
 from ..errors import CADError
+from ._numbers import vector
 
 __all__ = [
     "read_cad_file",
@@ -317,7 +318,7 @@ def check_coplanar(faces, frame, tol):
     for k, f in enumerate(faces):
         o, _, nk = _plane_of(f, k)
         if np.linalg.norm(np.cross(n, nk)) > 1e-9 or abs(np.dot(o - origin, n)) > tol:
-            raise CADError(f"face {k} is not in the sketch plane (origin {_fmt(origin)}, normal {_fmt(n)}): "
+            raise CADError(f"face {k} is not in the sketch plane (origin {vector(origin)}, normal {vector(n)}): "
                            "all faces must be coplanar")
         for e in subshapes(f, TopAbs_EDGE):
             for v in (BRep_Tool.Pnt_s(x) for x in _vertices(e)):
@@ -596,11 +597,11 @@ def face_curves(faces, frame, size):
             for s_ in sides:
                 if side[u, s_] == fi:
                     raise CADError(f"face {fi} holds edge {u} twice with the same orientation "
-                                   f"(near {_fmt(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
+                                   f"(near {vector(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
                 if side[u, s_] >= 0:
                     raise CADError(f"faces {side[u, s_]} and {fi} overlap: both lie on the "
                                    f"{('left', 'right')[s_]} of edge {u} (near "
-                                   f"{_fmt(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
+                                   f"{vector(curves[k].point(0.5 * (curves[k].t0 + curves[k].t1)))})")
                 side[u, s_] = fi
     # curves in the order the faces' wires run (points in the order the curves' ends come), as
     # loops are usually traced: the refinement's order, hence the mesh, is that of a sketch
@@ -629,7 +630,7 @@ def face_curves(faces, frame, size):
             allowed = ctol[vend[k][end]]
             if not g <= allowed:
                 raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
-                               f"{g:.3g} from its vertex at {_fmt(pts[i])}, beyond the vertex "
+                               f"{g:.3g} from its vertex at {vector(pts[i])}, beyond the vertex "
                                f"tolerance {allowed:.3g}: the face is not closed")
             gap = max(gap, g)  # a line is moved by as much, the others stay that far off
         out_curves.append(Line(pts[a], pts[b]) if isinstance(crv, Line) else crv)
@@ -706,11 +707,6 @@ def _split_at_points(pts, ptol, curves, ends):
             oends.append((a, b))
             piece_of.append(c)
     return out, np.array(oends, np.int64), np.array(piece_of, np.int64), gap
-
-
-def _fmt(p):
-    """A point or vector as plain numbers, ``(1, 2.5)`` (never ``np.float64(...)``)."""
-    return "(" + ", ".join(f"{float(x):.6g}" for x in p) + ")"
 
 
 def _place_point(v, members, curves):
