@@ -100,3 +100,10 @@ def offset_face():
     e2 = BRepBuilderAPI_MakeEdge(p1, below).Edge()
     e3 = BRepBuilderAPI_MakeEdge(below, p0).Edge()
     return BRepBuilderAPI_MakeFace(BRepBuilderAPI_MakeWire(e1, e2, e3).Wire()).Face()
+
+
+def mesh_area(m):
+    """The total (signed) area of a mesh's triangles."""
+    p = m.points[m.triangles[:, :3]]
+    return 0.5 * float(np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))

@@ -574,7 +574,7 @@ def test_default_deflection_keeps_area_loss_under_one_percent():
     """The default chordal tolerance (1e-3 of the model size): a disk loses < 1% of its area
     (tau alone: 3.3%); an explicit max_deflection bounds every boundary edge's sagitta."""
     disk = cq.Sketch().circle(1.0)
-    loss = lambda m: 1 - _tri_area(m) / math.pi  # noqa: E731
+    loss = lambda m: 1 - shapes.mesh_area(m) / math.pi  # noqa: E731
     assert 0 < loss(cl.mesh(disk)) < 0.01
     assert loss(cl.mesh(disk, max_deflection=math.inf)) > 0.02
     m = cl.mesh(disk, max_deflection=1e-4)
@@ -586,12 +586,6 @@ def test_default_deflection_keeps_area_loss_under_one_percent():
         cl.mesh(disk, max_deflection=-1)
     with pytest.raises(ValueError, match="max_deflection"):
         cl.mesh(disk, max_deflection="0.1")
-
-
-def _tri_area(m):
-    p = m.points[m.triangles]
-    return 0.5 * float(np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
 
 
 def test_edge_ids_of_many_holes_by_hashing():

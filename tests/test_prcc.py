@@ -19,6 +19,8 @@ from cad_cornerlop.curves import Bezier, CircleArc, Line
 from cad_cornerlop.errors import GeometryError
 from cad_cornerlop.prcc import PRCC
 
+import shapes  # tests/shapes.py
+
 
 def square(x0, y0, x1, y1, ccw=True):
     p = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
@@ -336,12 +338,6 @@ def test_acute_corner_across_the_angle_wraparound_la_poly_vertex_99():
 
 
 # --------------------------------------------------------------------------- issue 13 inputs
-def _mesh_area(m):
-    p = m.points[m.triangles]
-    return 0.5 * float(np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                              - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
-
-
 @pytest.mark.parametrize("off, r", [(1.5e6, 0.01), (1.5e6, 0.001), (1e8, 0.001)])
 def test_far_from_origin_keeps_the_hole_a_hole(off, r):
     """Survey coordinates: the loop orientations are shoelace sums, taken about the model
@@ -352,7 +348,7 @@ def test_far_from_origin_keeps_the_hole_a_hole(off, r):
     c = PRCC.from_shapely(g)
     assert c.region_at([(off + 1.3, off + 1.2), (off + 0.5, off + 0.5)]).tolist() == [-1, 0]
     m = cl.mesh(g, max_area=0.05)
-    assert _mesh_area(m) == pytest.approx(g.area, rel=1e-9)
+    assert shapes.mesh_area(m) == pytest.approx(g.area, rel=1e-9)
     assert m.points.min(0) == pytest.approx((off, off), abs=1e-6)
 
 
@@ -360,7 +356,7 @@ def test_unit_square_at_1e8():
     import cad_cornerlop as cl
 
     m = cl.mesh(shapely.box(1e8, 1e8, 1e8 + 1, 1e8 + 1), max_area=0.1)
-    assert _mesh_area(m) == pytest.approx(1.0, rel=1e-9)
+    assert shapes.mesh_area(m) == pytest.approx(1.0, rel=1e-9)
 
 
 PINCHED = {
@@ -379,7 +375,7 @@ def test_pinched_polygons_mesh(name):
     g = PINCHED[name]
     assert g.is_valid
     m = cl.mesh(g, max_area=0.1)
-    assert _mesh_area(m) == pytest.approx(g.area, rel=1e-12)
+    assert shapes.mesh_area(m) == pytest.approx(g.area, rel=1e-12)
     hole = np.array([h.representative_point().coords[0] for h in map(shapely.Polygon, g.interiors)])
     assert (m.prcc.region_at(hole) == -1).all()
     cen = m.points[m.triangles].mean(1)
@@ -393,7 +389,7 @@ def test_vertices_closer_than_the_tolerance_merge():
     g = shapely.Polygon([(0, 0), (1, 0), (1 + 1e-10, 0), (2, 0), (2, 1), (0, 1)])
     c = PRCC.from_shapely(g)
     assert len(c.curves) == 5 and len(c.points) == 5
-    assert _mesh_area(cl.mesh(g, max_area=0.1)) == pytest.approx(2.0, rel=1e-9)
+    assert shapes.mesh_area(cl.mesh(g, max_area=0.1)) == pytest.approx(2.0, rel=1e-9)
 
 
 def test_line_end_snapped_onto_an_arc_stays_on_the_arc():
