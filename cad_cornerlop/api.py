@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import os
 
 import numpy as np
 
 from .errors import CADError, InputError
-from .options import Options, PROVEN_MIN_ANGLE
+from .options import Options, fallback_options, resolve
 
 
 def to_prcc(source):
@@ -41,136 +42,116 @@ def to_prcc(source):
         raise InputError(f"cannot mesh an object of type {type(source).__name__}") from exc
 
 
-def mesh(
-    source,
-    *,
-    min_angle: float | None = None,
-    max_area: float | None = None,
-    size=None,
-    beta: float = 0.95,
-    tau: float = 0.5,
-    max_points: int | None = None,
-    split: str = "bisector",
-    offcenters: bool = True,
-    offcenter_angle: float | None = None,
-    steiner: str = "offcenter",
-    lop_angle: float = 90.0,
-    ball_arcs: bool = False,
-    smooth: int = 0,
-    coarsen: bool | int = False,
-    max_deflection: float | None = None,
-    region_max_area: dict | None = None,
-    max_edge: dict | None = None,
-    boundaries: dict | None = None,
-    regions: dict | None = None,
-    progress=None,
-    order: int = 1,
-):
+def mesh(source, options=None, *, boundaries=None, regions=None, progress=None, **overrides):
     """Quality triangular mesh of a face, a sketch or a curve complex, by corner lopping.
 
     Parameters
     ----------
     source : PRCC, shapely geometry, path of a .poly / .step / .brep file, or CAD object
         What to mesh (see :func:`to_prcc`).
-    min_angle : float, optional
-        kappa in degrees; default arcsin(1 / (2 sqrt 2)) ~ 20.7, the proven bound.
-    max_area : float, optional
-        Largest triangle area.
-    size : callable, optional
-        ``size(x, y) -> h`` vectorised target edge length, for graded meshes.
-    beta, tau : float
-        Ball shrink factor in [1/2, 1) and curve total-variation bound (rad), Algorithm 1.
-    max_points : int, optional
-        Point cap; past it :class:`~cad_cornerlop.RefinementError`.
-    split : {"bisector", "angle"}
-        Subcurve split point: perpendicular bisector of the chord, or Section 6's angle bisector.
-    offcenters : bool
-        Off-centres instead of circumcentres for bad triangles (fewer points).
-    offcenter_angle : float, optional
-        The angle the off-centre's new triangle aims at (default ``min_angle``); larger values
-        (42 with ``min_angle=34``) give better triangles for ``smooth`` to finish.
-    steiner : {"offcenter", "optimal"}
-        "optimal": a locally optimal point on the shortest edge's bisector where one makes
-        every new triangle meet kappa, else the off-centre (see :class:`Options`).
-    lop_angle : float
-        Lop corners whose curves meet below this angle (degrees). 90 is Algorithm 1 (every
-        acute corner); 60 gives fewer points, with the proof only for straight segments
-        (see :class:`Options`).
-    ball_arcs : bool
-        Section 6's large-angle fix: pseudo-input arcs around every lopped ball.
-    smooth : int
-        Sweeps of angle smoothing after the refinement (0: none); see :class:`Options`.
-    coarsen : bool or int
-        Remove the Steiner points the finished mesh does not need (kappa, the area bounds
-        and Lemma 6 still hold); an int is the number of passes (True: 3), with smoothing
-        between them; see :class:`Options`.
-    max_deflection : float, optional
-        Chordal tolerance: the largest distance of a boundary edge from its curve; default
-        1e-3 of the model size (``math.inf``: none). See :class:`Options`.
-    region_max_area : dict, optional
-        Region id (face index) to its largest triangle area.
-    max_edge : dict, optional
-        Input curve index to the largest edge length on it.
+    options : None, str, Options or dict
+        None: the default preset (``"quality"``); a preset name (``"quality"``, ``"proven"``:
+        Algorithm 1 as analysed, ``"lean"``: fewest points); an :class:`Options`; or a dict of
+        its fields. See :class:`Options` for every field.
     boundaries, regions : dict, optional
         Named physical groups: name to CAD edges / faces (selector results, objects) or ids.
+        Resolved and checked before meshing.
     progress : callable, optional
         ``progress(points, estimate)``, called every ~2% of the estimated point count.
-    order : {1, 2}
-        2: six-node triangles and three-node edges, midpoints of curve edges on the exact
-        curves (see :meth:`Mesh.elevate`).
+    **overrides
+        :class:`Options` fields on top of ``options`` (``max_area=0.01``, ``min_angle=30``,
+        ``size=...``, ``order=2``, ...); an unknown name is an :class:`InputError` that lists
+        the valid ones.
 
     Returns
     -------
     Mesh
+        With :attr:`Mesh.options` the options it was made with, and :attr:`Mesh.fallback` the
+        reason when the preset's refinement could not finish and its fallback preset made it.
 
     Examples
     --------
     >>> import shapely
     >>> import cad_cornerlop as cl
     >>> m = cl.mesh(shapely.box(0, 0, 2, 1), max_area=0.05)
-    >>> bool(m.angles().min() >= 20.7) and m.verify().ok
+    >>> bool(m.angles().min() >= m.min_angle) and m.verify().ok
     True
+    >>> cl.mesh(shapely.box(0, 0, 2, 1), "proven").min_angle
+    20.70481105463543
     """
-    if order not in (1, 2):
-        raise InputError(f"order must be 1 or 2, not {order!r}")
-    opts = Options(
-        min_angle=PROVEN_MIN_ANGLE if min_angle is None else float(min_angle),
-        beta=beta,
-        tau=tau,
-        max_area=max_area,
-        region_max_area=dict(region_max_area or {}),
-        size=size,
-        max_edge=dict(max_edge or {}),
-        max_points=max_points,
-        split=split,
-        offcenters=offcenters,
-        offcenter_angle=None if offcenter_angle is None else float(offcenter_angle),
-        steiner=steiner,
-        lop_angle=float(lop_angle),
-        ball_arcs=bool(ball_arcs),
-        smooth=smooth,
-        coarsen=coarsen,
-        max_deflection=max_deflection,
-    )
+    opts = resolve(options, overrides)
     prcc, info = to_prcc(source)
-    from .refine import driver
-    from .refine.driver import refine
-
-    m = refine(prcc, opts, progress=progress)
-    if info is not None:
-        m.plane = info.plane
     for groups in (boundaries, regions):
         _refuse_shared_selections(groups or {})
-    if boundaries:
-        m.boundary_groups = {name: _ids(info, objs, "edge") for name, objs in boundaries.items()}
-    if regions:
-        m.region_groups = {name: _ids(info, objs, "face") for name, objs in regions.items()}
-    _check_groups(m)
-    if order == 2:
+    bgroups = {name: _ids(info, objs, "edge") for name, objs in (boundaries or {}).items()}
+    rgroups = {name: _ids(info, objs, "face") for name, objs in (regions or {}).items()}
+    _check_groups(prcc, bgroups, rgroups)
+    opts = _resolve_max_edge(opts, prcc, info, bgroups)
+    from .refine import driver
+
+    m = _refine(prcc, opts, progress)
+    if info is not None:
+        m.plane = info.plane
+    m.boundary_groups, m.region_groups = bgroups, rgroups
+    if opts.order == 2:
         m = m.elevate(2)
         if driver.CHECK_EVERY_MESH:
             m.verify()
     return m
+
+
+def _refine(prcc, opts, progress):
+    """Refine with ``opts``; when that cannot finish and ``opts`` is a preset's with a
+    fallback, once more with the fallback preset's quality rules (the size options kept)."""
+    from .errors import RefinementError
+    from .refine.driver import refine
+
+    try:
+        m = refine(prcc, opts, progress=progress)
+    except RefinementError as exc:
+        other = fallback_options(opts) if opts.preset_name is not None else None
+        if other is None:
+            raise
+        try:
+            m = refine(prcc, other, progress=progress)
+        except RefinementError as again:
+            raise RefinementError(f"{again} (after the {opts.preset_name!r} preset's own "
+                                  f"refinement failed too: {exc})", again.result) from again
+        m.fallback = f"{opts.fallback}: the {opts.preset_name!r} settings could not finish ({exc})"
+        m.options = other
+        return m
+    m.options = opts
+    return m
+
+
+def _resolve_max_edge(opts, prcc, info, bgroups):
+    """``max_edge`` by group name or CAD selection -> by PRCC curve index (all of a CAD
+    edge's curves); curve indices are checked by the refinement."""
+    me = opts.max_edge
+    if isinstance(me, float) or (isinstance(me, dict) and all(isinstance(k, (int, np.integer)) for k in me)):
+        return opts
+    src = np.asarray(prcc.source, np.int64)
+    out = {}
+
+    def put(ids, h, what):
+        curves = np.flatnonzero(np.isin(src, np.asarray(ids, np.int64)))
+        if not len(curves):
+            raise InputError(f"option max_edge: {what} has no curve in the input")
+        for c in curves.tolist():
+            out[c] = min(h, out.get(c, math.inf))
+
+    pairs = me.items() if isinstance(me, dict) else me
+    for key, h in pairs:
+        if isinstance(key, (int, np.integer)) and isinstance(me, dict):
+            out[int(key)] = min(float(h), out.get(int(key), math.inf))
+        elif isinstance(key, str):
+            if key not in bgroups:
+                raise InputError(f"option max_edge names group {key!r}, which is not in boundaries "
+                                 f"({', '.join(map(repr, bgroups)) or 'none given'})")
+            put(bgroups[key], float(h), f"group {key!r}")
+        else:
+            put(_ids(info, key, "edge"), float(h), f"the selection {type(key).__name__}")
+    return opts.replace(max_edge=out)
 
 
 def _refuse_shared_selections(groups):
@@ -199,14 +180,14 @@ def _ids(info, objs, kind) -> np.ndarray:
     return np.asarray(ids, np.int64)
 
 
-def _check_groups(m):
-    n_src = int(m.curve_source.max()) + 1 if len(m.curve_source) else 0
-    for name, ids in m.boundary_groups.items():
+def _check_groups(prcc, bgroups, rgroups):
+    n_src = int(np.max(prcc.source)) + 1 if len(prcc.source) else 0
+    for name, ids in bgroups.items():
         bad = ids[(ids < 0) | (ids >= n_src)]
         if len(bad):
             raise InputError(f"boundary group {name!r} names edge {int(bad[0])}, not part of the input (edges 0..{n_src - 1})")
-    n_reg = len(m.region_names)
-    for name, ids in m.region_groups.items():
+    n_reg = len(prcc.region_names)
+    for name, ids in rgroups.items():
         bad = ids[(ids < 0) | (ids >= n_reg)]
         if len(bad):
             raise InputError(f"region group {name!r} names region {int(bad[0])}, not part of the input (regions 0..{n_reg - 1})")

@@ -15,7 +15,6 @@ every other worker on the same machine then loads (the package's ``__pycache__``
 
 from __future__ import annotations
 
-import inspect
 import os
 import pickle
 import sys
@@ -43,19 +42,6 @@ class Deferred:
         raise NotImplementedError
 
 
-#: ``mesh()`` keyword arguments a batch may set (``progress`` is the batch's own).
-_MESH_KEYWORDS = None
-
-
-def _mesh_keywords():
-    global _MESH_KEYWORDS
-    if _MESH_KEYWORDS is None:
-        from .api import mesh
-
-        _MESH_KEYWORDS = frozenset(inspect.signature(mesh).parameters) - {"source", "progress"}
-    return _MESH_KEYWORDS
-
-
 def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None, **overrides):
     """Mesh many sources; an iterator of the results in input order.
 
@@ -65,10 +51,11 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
         What :func:`cad_cornerlop.mesh` accepts (PRCC, shapely geometry, file path, CadQuery /
         build123d / OCC object), or a :class:`Deferred`. File paths are read by the worker
         (made absolute here; on a remote Dask worker the file must be at the same path).
-    options : dict or Options, optional
-        Keyword arguments of :func:`cad_cornerlop.mesh` for every source (an
-        :class:`~cad_cornerlop.Options` gives its fields); ``overrides`` go on top.
-        ``boundaries`` / ``regions`` may hold integer ids only: CAD edges belong to one sketch.
+    options : None, str, Options or dict, optional
+        As :func:`cad_cornerlop.mesh` takes it (None: the default preset; a preset name; an
+        :class:`~cad_cornerlop.Options`; a dict of its fields, and ``boundaries`` / ``regions``);
+        ``overrides`` go on top. ``boundaries`` / ``regions`` may hold integer ids only: CAD
+        edges belong to one sketch.
     executor : None, "serial", concurrent.futures.Executor or dask.distributed.Client
         None: a process pool of ``jobs`` workers (default ``os.cpu_count()``), shut down at the
         end. "serial": one after the other in this thread. A ``ThreadPoolExecutor`` gets the
@@ -86,8 +73,9 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
         input; :class:`TransportError` if it could not be sent or its worker died). The mesh's
         ``stats`` gain ``"seconds"`` (wall) and ``"cpu_seconds"`` (the worker thread's CPU) of
         reading and meshing it. A mesh made in another process has ``prcc=None`` when its
-        curves do not pickle (Python-evaluated curves such as OCC offset curves): the arrays
-        are all there, :meth:`~cad_cornerlop.Mesh.verify` needs the PRCC.
+        curves do not pickle (Python-evaluated curves such as OCC offset curves: the arrays
+        are all there, :meth:`~cad_cornerlop.Mesh.verify` needs the PRCC), and
+        ``options=None`` when its size function does not.
 
     Raises
     ------
@@ -153,47 +141,28 @@ def _results(tasks, kwargs, kind, executor, n_jobs, bar):
 
 
 def _options(options, overrides) -> dict:
-    from .options import Options
+    """The keyword arguments of :func:`cad_cornerlop.mesh` for every item: the resolved
+    :class:`~cad_cornerlop.Options` (checked here, once, not on every item) and the groups."""
+    from .options import resolve
 
-    if options is None:
-        kw = {}
-    elif isinstance(options, Options):
-        kw = {f: getattr(options, f) for f in Options.__dataclass_fields__}
-    elif isinstance(options, dict):
-        kw = dict(options)
+    overrides = dict(overrides)
+    if isinstance(options, dict):
+        options = dict(options)
+        groups = {k: options.pop(k) for k in ("boundaries", "regions") if k in options}
     else:
-        raise InputError(f"options must be a dict of mesh() arguments or an Options, got {type(options).__name__}")
-    kw.update(overrides)
-    unknown = sorted(set(kw) - _mesh_keywords())
-    if unknown:
-        raise InputError(f"mesh_many: unknown mesh option(s) {', '.join(map(repr, unknown))}; "
-                         f"expected some of {', '.join(sorted(_mesh_keywords()))}")
-    for name in ("boundaries", "regions"):
-        for group, ids in (kw.get(name) or {}).items():
+        groups = {}
+    groups.update({k: overrides.pop(k) for k in ("boundaries", "regions") if k in overrides})
+    for name, spec in groups.items():
+        for group, ids in (spec or {}).items():
             items = ids if isinstance(ids, (list, tuple, range)) else [ids]
             if not all(isinstance(i, int) or type(i).__module__ == "numpy" for i in items):
                 raise InputError(f"mesh_many: {name}[{group!r}] must be integer ids: CAD edges and "
                                  "faces belong to one sketch, not to every source of a batch")
-    _check_values(kw)
-    return kw
-
-
-def _check_values(kw):
-    """Bad option values fail here, once, not on every item."""
-    from .api import mesh
-
-    sig = inspect.signature(mesh)
-    defaults = {k: v.default for k, v in sig.parameters.items() if k in _mesh_keywords()}
-    vals = {**defaults, **kw}
-    from .options import PROVEN_MIN_ANGLE, Options
-
-    fields = set(Options.__dataclass_fields__)
-    opts = {k: v for k, v in vals.items() if k in fields}
-    if opts.get("min_angle") is None:
-        opts["min_angle"] = PROVEN_MIN_ANGLE
-    opts["region_max_area"] = dict(opts.get("region_max_area") or {})
-    opts["max_edge"] = dict(opts.get("max_edge") or {})
-    Options(**opts)
+    opts = resolve(options, overrides)
+    if isinstance(opts.max_edge, tuple):
+        raise InputError("mesh_many: max_edge by CAD selection names edges of one sketch; use "
+                         "curve indices or group names")
+    return {"options": opts, **groups}
 
 
 def _executor_kind(executor) -> str:
@@ -325,12 +294,15 @@ def _dumps_result(out) -> bytes:
         return pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
     except Exception:
         pass
-    if mesh is not None and getattr(mesh, "prcc", None) is not None:
-        mesh.prcc = None  # Python-evaluated curves (closures over OCC evaluators) stay here
-        try:
-            return pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
-        except Exception:
-            pass
+    # Python-evaluated curves (closures over OCC evaluators) stay here, then the options if
+    # their size function does not pickle (the caller has them)
+    for attr in ("prcc", "options"):
+        if mesh is not None and getattr(mesh, attr, None) is not None:
+            setattr(mesh, attr, None)
+            try:
+                return pickle.dumps(out, protocol=pickle.HIGHEST_PROTOCOL)
+            except Exception:
+                pass
     text = f"{type(out).__name__}: {out}" if isinstance(out, Exception) else f"a {type(out).__name__}"
     return pickle.dumps(TransportError(f"the worker's result could not be sent back ({text})"))
 

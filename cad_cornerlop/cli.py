@@ -19,7 +19,7 @@ prints the traceback instead.
 from __future__ import annotations
 
 import argparse
-import functools
+import dataclasses
 import math
 import os
 import sys
@@ -65,6 +65,50 @@ def _read_option(p):
                    help="seconds OCC may take to read a CAD file (default 60, plus 30 per MB)")
 
 
+def _first_sentence(doc: str) -> str:
+    head = doc.split(". ")[0].split(": ")[0]
+    return head[:1].lower() + head[1:].rstrip(".")
+
+
+def _option_flags(p):
+    """``--preset`` and one flag per :class:`~cad_cornerlop.Options` field, made from the
+    fields (their docs and flag specs): a default or a help text lives in options.py only.
+    A flag not given is not set (the preset's value holds)."""
+    from .options import DEFAULT_PRESET, PRESETS, Options, _preset_fields
+
+    p.add_argument("--preset", choices=tuple(PRESETS), default=DEFAULT_PRESET,
+                   help=f"the options to start from (default {DEFAULT_PRESET}; proven: Algorithm 1 "
+                        "as analysed; lean: fewest points); the flags below change single fields")
+    g = p.add_argument_group("meshing options (the defaults are the quality preset's; the "
+                             "documentation of cad_cornerlop.Options has each in full)")
+    base = _preset_fields(DEFAULT_PRESET)
+    for f in dataclasses.fields(Options):
+        spec = f.metadata.get("flag")
+        if spec is None:
+            continue
+        kw = dict(spec)
+        text = kw.pop("help", None) or _first_sentence(f.metadata["doc"])
+        default = base[f.name]
+        if default not in (None, {}, False) and kw.get("action") != "append":
+            text += f" (default {round(default, 2) if isinstance(default, float) else default})"
+        if kw.get("action") == "store_true":
+            kw["action"] = argparse.BooleanOptionalAction
+        if f.name == "fallback":
+            kw["type"] = _preset_or_none
+        g.add_argument("--" + f.name.replace("_", "-"), dest="opt_" + f.name,
+                       default=argparse.SUPPRESS, help=text, **kw)
+
+
+def _preset_or_none(text):
+    from .options import PRESETS
+
+    if text == "none":
+        return None
+    if text not in PRESETS:
+        raise argparse.ArgumentTypeError(f"expected a preset ({', '.join(PRESETS)}) or none, got {text!r}")
+    return text
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``cornerlop`` (subcommands ``mesh``, ``info``, ``demo``, ``bench``)."""
     top = _Parser(prog="cornerlop", description="Quality triangular meshes of CAD sketches by "
@@ -84,30 +128,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "(default: one per core)")
     m.add_argument("--scheduler", metavar="ADDRESS", help="send the batch to a Dask scheduler "
                    "(e.g. tcp://host:8786; needs dask.distributed)")
-    m.add_argument("--min-angle", type=float, metavar="DEG", help="smallest angle kappa, degrees "
-                   "(default 20.7, the proven bound)")
-    m.add_argument("--max-area", type=_positive, metavar="A", help="largest triangle area")
-    m.add_argument("--size", type=_positive, metavar="H", help="constant target edge length")
-    m.add_argument("--beta", type=float, default=0.95, metavar="B", help="ball shrink factor in [0.5, 1)")
-    m.add_argument("--tau", type=float, default=0.5, metavar="T", help="curve total-variation bound, rad")
-    m.add_argument("--lop-angle", type=float, default=90.0, metavar="DEG",
-                   help="lop corners below this angle (default 90: every acute corner, as the paper)")
-    m.add_argument("--smooth", type=int, default=0, metavar="N",
-                   help="sweeps of angle smoothing after the refinement (0: none)")
-    m.add_argument("--offcenter-angle", type=float, metavar="DEG",
-                   help="angle the off-centres aim at (default: the min angle); 42 with "
-                        "--min-angle 34 --smooth 6 gives ~38 deg minimum on uniform meshes")
-    m.add_argument("--steiner", choices=("offcenter", "optimal"), default="offcenter",
-                   help="rule-13 point: off-centre, or the locally optimal bisector point")
-    m.add_argument("--coarsen", type=int, nargs="?", const=3, default=0, metavar="PASSES",
-                   help="remove the Steiner points the finished mesh does not need (fewer points, "
-                        "same guarantees); PASSES with smoothing between them (default 3)")
-    m.add_argument("--ball-arcs", action="store_true",
-                   help="protect lopped balls with pseudo-input arcs (Section 6: fewer large angles)")
-    m.add_argument("--max-deflection", type=_positive, metavar="D",
-                   help="largest distance of a boundary edge from its curve (default 1e-3 of the "
-                        "model size)")
-    m.add_argument("--max-points", type=int, metavar="N", help="point cap")
+    _option_flags(m)
     m.add_argument("--format", choices=("4.1", "2.2"), default=None, help="MSH version (default 4.1)")
     m.add_argument("--binary", action="store_true", help="binary MSH")
     faces = m.add_mutually_exclusive_group()
@@ -306,23 +327,29 @@ def summary(m, seconds) -> str:
         angles = f"angles {a.min():.2f}..{a.max():.2f} deg"
     else:
         angles = "no triangles"
+    fell = f", fell back to the {m.fallback.split(':')[0]} preset" if m.fallback else ""
     return (f"{m.n_points} points, {m.n_triangles} triangles, {angles} (kappa {m.min_angle:.2f}), "
-            f"{len(m.lopped)} lopped corners, {seconds:.2f} s")
+            f"{len(m.lopped)} lopped corners{fell}, {seconds:.2f} s")
 
 
 def _mesh_options(args):
-    opts = dict(min_angle=args.min_angle, max_area=args.max_area, beta=args.beta, tau=args.tau,
-                lop_angle=args.lop_angle, ball_arcs=args.ball_arcs, smooth=args.smooth,
-                offcenter_angle=args.offcenter_angle, steiner=args.steiner,
-                coarsen=args.coarsen, max_points=args.max_points,
-                max_deflection=args.max_deflection)
-    if args.size is not None:
-        opts["size"] = functools.partial(_constant_size, float(args.size))  # pickles, for --jobs
-    return opts
+    """``(preset, overrides)`` from the command line: the flags given, as Options fields."""
+    from .errors import InputError
 
-
-def _constant_size(h, x, y):
-    return h
+    kw = {k[4:]: v for k, v in vars(args).items() if k.startswith("opt_")}
+    me = kw.get("max_edge")
+    if me is not None:
+        bare = [v for v in me if not isinstance(v, tuple)]
+        pairs = [v for v in me if isinstance(v, tuple)]
+        if bare and pairs:
+            raise InputError("--max-edge: give either one length for every curve, or CURVE=L pairs")
+        kw["max_edge"] = min(bare) if bare else pairs
+    ra = kw.get("region_max_area")
+    if ra is not None:
+        if not all(isinstance(v, tuple) and isinstance(v[0], int) for v in ra):
+            raise InputError("--region-max-area takes ID=A: a region index and its largest area")
+        kw["region_max_area"] = ra
+    return args.preset, kw
 
 
 def _write(m, out, args):
@@ -378,7 +405,8 @@ def cmd_mesh(args) -> int:
         raise
     t1 = time.perf_counter()
     _status(args, f"meshing {len(prcc.curves)} curves ...")
-    m = mesh(prcc, progress=_progress(args, t1), **_mesh_options(args))
+    preset, kw = _mesh_options(args)
+    m = mesh(prcc, preset, progress=_progress(args, t1), **kw)
     if info is not None:
         m.plane = info.plane
     t2 = time.perf_counter()
@@ -488,7 +516,8 @@ def cmd_mesh_many(args) -> int:
     t0 = time.perf_counter()
     n_ok = n_tri = 0
     try:
-        results = mesh_many([_InputFile(p, faces) for p in args.input], _mesh_options(args),
+        preset, kw = _mesh_options(args)
+        results = mesh_many([_InputFile(p, faces) for p in args.input], preset, **kw,
                             executor=client, jobs=None if client else args.jobs,
                             progress=False if args.quiet else None)
         for path, out, m in zip(args.input, outs, results):

@@ -61,6 +61,11 @@ class Mesh:
         ball (``skipped_in_ball``; a triangle re-queued in a later round counts again); with
         ``coarsen``, the points taken out (``coarsened``), of them by edge collapse
         (``collapsed``).
+    options : Options or None
+        The options the mesh was made with (after a fallback, the fallback's).
+    fallback : str or None
+        None, or why the requested preset's refinement could not finish and which preset made
+        the mesh instead (``"proven: ..."``).
     """
 
     points: np.ndarray
@@ -81,6 +86,21 @@ class Mesh:
     plane: tuple | None = None
     prcc: object = None
     stats: dict = field(default_factory=dict)
+    options: object = None
+    fallback: str | None = None
+
+    def __repr__(self) -> str:
+        tri = np.asarray(self.triangles)
+        if len(tri):
+            a = self.angles().min()
+            angle = f"min angle {a:.2f} deg (kappa {self.min_angle:.2f})"
+        else:
+            angle = "no triangles"
+        state = "completed" if self.completed else "stopped at the point cap"
+        extra = f", fell back to {self.fallback.split(':')[0]!r}" if self.fallback else ""
+        return (f"<Mesh: {self.n_points} points, {self.n_triangles} triangles, "
+                f"{len(self.region_names)} region{'s' * (len(self.region_names) != 1)}, order "
+                f"{self.order}, {angle}, {state}{extra}>")
 
     @property
     def n_points(self) -> int:

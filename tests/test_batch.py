@@ -94,7 +94,7 @@ def test_serial_in_order_with_errors():
 
 
 def test_options_are_checked_before_anything_runs():
-    with pytest.raises(cl.InputError, match="unknown mesh option"):
+    with pytest.raises(cl.InputError, match="unknown option .max_aera.; the options are min_angle, max_area"):
         cl.mesh_many([shapely.box(0, 0, 1, 1)], max_aera=0.1)
     with pytest.raises(cl.InputError, match="min_angle"):
         cl.mesh_many([shapely.box(0, 0, 1, 1)], {"min_angle": 70})

@@ -28,7 +28,10 @@ def to_shapes(obj):
         for v in obj:
             out.extend(to_shapes(v))
         return out
-    w = getattr(obj, "wrapped", None)
+    try:
+        w = getattr(obj, "wrapped", None)
+    except AssertionError:  # build123d asserts on a null shape (Face(sketch) makes one, say)
+        raise CADError(f"the build123d {name} is a null shape (it holds no geometry)") from None
     if w is None or type(w).__module__.split(".")[0] != "OCP":
         raise CADError(f"build123d {name} is not a shape")
     return [w]

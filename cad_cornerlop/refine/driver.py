@@ -8,6 +8,7 @@ centroids between kernel runs, never per triangle) until a round adds no point.
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -16,7 +17,7 @@ from ..engine.delaunay import build
 from ..errors import RefinementError
 from ..mesh import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
-from ..options import DEFLECTION_REL, Options, default_max_points
+from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
 from ._smooth import candidates, repair_all, smooth_sweep
@@ -64,12 +65,35 @@ def _areas_and_perimeter(pk, n_reg):
 def _curve_max_len2(pk, parent, opts: Options, pieces=(), size=1.0) -> np.ndarray:
     ml = np.asarray(pk.max_length, float).copy() if getattr(pk, "max_length", None) is not None \
         else np.full(len(pk.t0), np.inf)
-    for c, h in opts.max_edge.items():
-        ml[parent == int(c)] = np.minimum(ml[parent == int(c)], h)
+    for c, h in curve_max_edge(opts.max_edge, int(parent.max(initial=-1)) + 1).items():
+        ml[parent == c] = np.minimum(ml[parent == c], h)
     delta = DEFLECTION_REL * size if opts.max_deflection is None else float(opts.max_deflection)
     if len(pieces) and math.isfinite(delta):
         ml = np.minimum(ml, deflection_length(pieces, delta))
     return ml * ml
+
+
+def curve_max_edge(max_edge, n_curves) -> dict:
+    """``Options.max_edge`` as a dict of curve index to length: a number applies to every
+    curve; a curve index must exist (group names and CAD selections are resolved by
+    :func:`cad_cornerlop.mesh`, which knows the groups)."""
+    from ..errors import InputError
+
+    if not isinstance(max_edge, dict):
+        if isinstance(max_edge, (int, float)):
+            return dict.fromkeys(range(n_curves), float(max_edge))
+        raise InputError("option max_edge: CAD selections need cad_cornerlop.mesh (which reads "
+                         "the CAD edges); refine() takes a length or curve indices")
+    out = {}
+    for c, h in max_edge.items():
+        if isinstance(c, str):
+            raise InputError(f"option max_edge names group {c!r}: group names need "
+                             "cad_cornerlop.mesh with that group in boundaries")
+        if not 0 <= int(c) < n_curves:
+            raise InputError(f"option max_edge names curve {int(c)}, but the input has curves "
+                             f"0..{n_curves - 1}")
+        out[int(c)] = min(float(h), out.get(int(c), math.inf))
+    return out
 
 
 def deflection_length(curves, delta, samples=64):
@@ -112,7 +136,7 @@ def _rounds(st, status, opts, regmax, margin, work, progress, est, drops):
         nv0 = int(st.cnt[S.NV])
         if opts.size is not None:
             K.requeue_skipped(st)
-            _apply_size(st, opts.size, regmax)
+            _apply_size(st, opts.size_function, regmax)
         elif int(st.cnt[S.QT_DROP]) > drops or st.cnt[S.SKIP_LOST]:
             K.requeue_bad(st)
         elif st.cnt[S.N_SKIPPED] == 0 or K.requeue_skipped(st) == 0:
@@ -205,8 +229,7 @@ def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
     if np.isfinite(amin):
         cap = np.minimum(cap, amin / math.sqrt(3.0))  # (h / 2)^2 with sqrt(3) / 4 h^2 = amin
     if opts.size is not None:
-        h = np.broadcast_to(np.asarray(opts.size(pts[:, 0], pts[:, 1]), float), (len(pts),))
-        _check_size_values(h, pts)
+        h = size_values(opts.size_function, pts[:, 0], pts[:, 1])
         cap = np.minimum(cap, 0.25 * h * h)
         corners = np.flatnonzero(acute)
         if len(corners):
@@ -218,11 +241,51 @@ def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
                 d = np.minimum(np.sqrt(cap[corners]), d0)
                 xy = (pts[corners, None, None, :] + (2.0 * d)[:, None, None, None]
                       * frac[None, :, None, None] * ring[None, None, :, :]).reshape(-1, 2)
-                hs = np.broadcast_to(np.asarray(opts.size(xy[:, 0], xy[:, 1]), float), (len(xy),))
-                _check_size_values(hs, xy)
+                hs = size_values(opts.size_function, xy[:, 0], xy[:, 1])
                 hmin = hs.reshape(len(corners), -1).min(1)
                 cap[corners] = np.minimum(cap[corners], 0.25 * hmin * hmin)
     return cap
+
+
+def available_memory() -> int:
+    """Bytes of memory this process may still take (Linux: MemAvailable; else all of it)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (OSError, ValueError, AttributeError):
+        return 1 << 62
+
+
+def _refuse_what_cannot_fit(points, opts):
+    """An InputError, before anything is allocated, when the arrays for the estimated mesh
+    cannot fit in memory (about ``BYTES_PER_POINT`` per point at the peak)."""
+    need, have = points * BYTES_PER_POINT, available_memory()
+    if need <= have:
+        return
+    from ..errors import InputError
+
+    asked = ", ".join(f"{k}={getattr(opts, k)!r}" for k in ("max_area", "region_max_area", "size")
+                      if getattr(opts, k) not in (None, {})) or "the input's own size bounds"
+    fits = max(3, int(0.5 * have / BYTES_PER_POINT))
+    raise InputError(
+        f"{asked} asks for about {points:.3g} mesh points (about {need / 2**30:.1f} GiB of "
+        f"working memory), more than the {have / 2**30:.1f} GiB this machine has available; "
+        f"raise the size bound, or pass max_points={fits} (what fits, with room to spare) to "
+        "stop there with a partial mesh (RefinementError.result)")
+
+
+def _out_of_memory(points):
+    from ..errors import RefinementError
+
+    raise RefinementError(f"out of memory growing the mesh arrays to {points} points "
+                          f"(about {points * BYTES_PER_POINT / 2**30:.1f} GiB); raise the size "
+                          "bound or lower max_points") from None
 
 
 def _message(st, status) -> str:
@@ -259,7 +322,10 @@ def _run(st, margin, work, progress=None, estimate=0):
         st.cnt[S.BUDGET] = st.cnt[S.NV] + chunk if progress is not None else np.iinfo(np.int64).max
         status = K.run(st, sbuf, work, margin)
         if status == K.GROW:
-            st = S.grow(st, margin)
+            try:
+                st = S.grow(st, margin)
+            except MemoryError:
+                _out_of_memory(2 * len(st.xy))
             sbuf = np.empty(len(st.sa), np.int64)
             continue
         if status == K.PAUSE:
@@ -315,6 +381,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     # room for the set-up (corner lopping adds at most one point per curve end) whatever
     # max_points is: set-up does not stop to grow the arrays
     cap_v = max(1024, min(est, max_points + margin + 16) + 2 * margin, n_in + 2 * nc + 4 * margin)
+    _refuse_what_cannot_fit(cap_v, opts)
     cap_t = 2 * cap_v + 16
     cap_s = max(3 * nc + 2 * margin, 4096)
     if bounded.any() and opts.size is None:
@@ -329,7 +396,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.BETA] = opts.beta
     par[S.SPLIT_MODE] = 1.0 if opts.split == "angle" else 0.0
     aim = math.radians(opts.min_angle if opts.offcenter_angle is None else opts.offcenter_angle)
-    par[S.OFFCENTER] = 0.475 / math.tan(aim / 2.0) if (opts.offcenters and kappa > 0) else 0.0
+    par[S.OFFCENTER] = 0.475 / math.tan(aim / 2.0) if (opts.steiner != "circumcenter" and kappa > 0) else 0.0
     # optimal points above 30 deg: not nearer the shortest edge than the off-centre (B < 1
     # there, and at 33 deg a corner's edges shrank geometrically until no point could be
     # placed); with circumcentres, the off-centre kappa would give
@@ -348,9 +415,12 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         cap_v += 12 * int(deg[acute].sum())
         cap_t = 2 * cap_v + 16
         cap_s += 12 * int(deg[acute].sum())
-    hgrid, hpar = (None, None) if opts.size is None else _size_grid(opts.size, pr)
+    hgrid, hpar = (None, None) if opts.size is None else _size_grid(opts.size_function, pr)
     par[S.ARCS] = 1.0 if arcs is not None else 0.0
-    st = S.allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid, hpar, arcs)
+    try:
+        st = S.allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid, hpar, arcs)
+    except MemoryError:
+        _out_of_memory(cap_v)
     st.xy[:n_in] = pts
     st.tri[:nt0] = tri0
     st.nbr[:nt0] = nbr0
@@ -443,21 +513,38 @@ def _size_grid(size, pr):
     xs = np.linspace(x0 - pad, x1 + pad, _GRID)
     ys = np.linspace(y0 - pad, y1 + pad, _GRID)
     gx, gy = np.meshgrid(xs, ys)
-    h = np.asarray(size(gx.ravel(), gy.ravel()), float)
-    h = np.broadcast_to(h, gx.size).reshape(gx.shape)
-    _check_size_values(h, np.c_[gx.ravel(), gy.ravel()])
+    h = size_values(size, gx.ravel(), gy.ravel()).reshape(gx.shape)
     hpar = np.array([xs[0], ys[0], 1.0 / (xs[1] - xs[0]), 1.0 / (ys[1] - ys[0])])
     return np.ascontiguousarray(h), hpar
 
 
-def _check_size_values(h, where):
+def size_values(size, x, y) -> np.ndarray:
+    """``size(x, y)`` as a float array of the shape of ``x`` (a scalar is broadcast), or an
+    :class:`~cad_cornerlop.InputError` saying what is wrong with it: an exception, values that
+    are not numbers, the wrong shape, or values that are not positive and finite."""
+    from ..errors import InputError
+
+    try:
+        raw = size(x, y)
+    except Exception as exc:
+        raise InputError(f"option size: size(x, y) raised {type(exc).__name__}: {exc} "
+                         f"(called with arrays of {len(x)} points)") from exc
+    try:
+        h = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"option size: size(x, y) must return numbers, got {type(raw).__name__} "
+                         f"{raw!r:.60}") from None
+    if h.shape not in ((), np.shape(x)):
+        raise InputError(f"option size: size(x, y) returned shape {h.shape} for {len(x)} points; "
+                         "it must return one value per point (or one for all)")
+    h = np.broadcast_to(h, np.shape(x))
     ok = np.isfinite(h) & (h > 0)
     if not ok.all():
-        from ..errors import InputError
-
         bad = int(np.flatnonzero(~ok.ravel())[0])
-        raise InputError(f"size(x, y) must be positive and finite; got {h.ravel()[bad]} at "
-                         f"{tuple(np.round(where[bad], 12))}")
+        where = (float(np.ravel(x)[bad]), float(np.ravel(y)[bad]))
+        raise InputError(f"option size: size(x, y) must be positive and finite; got "
+                         f"{h.ravel()[bad]} at {tuple(round(v, 12) for v in where)}")
+    return h
 
 
 def _apply_size(st, size, regmax) -> int:
@@ -469,8 +556,7 @@ def _apply_size(st, size, regmax) -> int:
     if not len(ids):
         return 0
     cen = st.xy[tri[ids]].mean(axis=1)
-    h = np.broadcast_to(np.asarray(size(cen[:, 0], cen[:, 1]), float), (len(ids),))
-    _check_size_values(h, cen)
+    h = size_values(size, cen[:, 0], cen[:, 1])
     st.tmax[ids] = np.minimum(st.tmax[ids], _SQRT3_4 * h * h)
     return int(K.requeue_bad(st))
 
