@@ -30,9 +30,10 @@ PROVEN_MIN_ANGLE = math.degrees(math.asin(1.0 / (2.0 * math.sqrt(2.0))))
 #: Default chordal tolerance, relative to the model size (``Options.max_deflection``).
 DEFLECTION_REL = 1e-3
 
-#: Bytes of refinement state per mesh point (coordinates, two triangles, their neighbours,
-#: regions, bounds and queues), measured from ``refine._state.allocate``; with the mesh the
-#: result copies, what a point costs at the peak.
+#: Bytes per mesh point at the peak: the arrays ``refine._state.allocate`` makes come to 440
+#: per point of capacity (32 for the point, 2 x 168 for its two triangles: vertices,
+#: neighbours, region, bound, queues and scratch; 72 for curve segments when there are as many
+#: as points), the Mesh's copies to 80 more; the rest is room for temporaries.
 BYTES_PER_POINT = 600
 
 STEINER = ("circumcenter", "offcenter", "optimal")
