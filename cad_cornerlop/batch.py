@@ -25,7 +25,22 @@ from concurrent.futures import as_completed as _cf_as_completed
 
 from .errors import CornerlopError, InputError
 
-__all__ = ["mesh_many", "Deferred", "TransportError"]
+__all__ = ["mesh_many", "Deferred", "TransportError", "QUIET_DASK"]
+
+
+#: Dask settings for a cluster on a small machine, to set (``dask.config.set(QUIET_DASK)``)
+#: before the cluster starts: Dask's event-loop tick (20 ms), system monitor (0.5 s) and memory
+#: monitor (0.1 s) cost a two-worker LocalCluster 0.23 CPU s per second of wall clock when idle
+#: (scheduler, workers, nannies; 0.04 with these), a tenth of a 2-core machine that the meshes
+#: do not get; the statistical profiler samples every worker thread each 10 ms. None of these
+#: changes what runs, only how often Dask looks at it.
+QUIET_DASK = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class TransportError(CornerlopError):

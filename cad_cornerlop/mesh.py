@@ -186,6 +186,13 @@ class Mesh:
 
         return to_pyvista(self, **options)
 
+    def to_ngsolve(self):
+        """The mesh as an ``ngsolve.Mesh``, first or second order, names and outward normals
+        as in the files (see :func:`cad_cornerlop.io.ngsolve.to_ngsolve`)."""
+        from .io.ngsolve import to_ngsolve
+
+        return to_ngsolve(self)
+
     def plot(self, **options):
         """A picture of the mesh (see :func:`cad_cornerlop.io.plot.plot`)."""
         from .io.plot import plot

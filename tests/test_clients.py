@@ -8,9 +8,10 @@ the same check.
 
 - scikit-fem reads MSH 4.1 and 2.2, first and second order (``cad_cornerlop.io.skfem.load`` for
   the 6-node files: scikit-fem's own loader finds no boundaries among 3-node lines);
-- NGSolve (its ``netgen.read_gmsh.ReadGmsh``, MSH 2.2 ASCII) gets the names, the outward normal
-  (the closed integral of (x, y).n is twice the area), and solves a Neumann problem exactly;
-  the control with every line reversed gets -2 area and a wrong solution;
+- NGSolve (its ``netgen.read_gmsh.ReadGmsh``, MSH 2.2 ASCII, and our in-memory
+  ``cad_cornerlop.io.ngsolve.to_ngsolve``) gets the names, the outward normal (the closed
+  integral of (x, y).n is twice the area), and solves a Neumann problem exactly; the control
+  with every line reversed gets -2 area and a wrong solution;
 - gmsh rebuilds the geometry of our files (``createGeometry``) and ``optimize`` moves the nodes.
 """
 
@@ -267,6 +268,75 @@ def test_ngsolve_reads_second_order(mesh2, tmp_path):
     assert abs(incl - np.pi * R**2) < 1e-2 * abs(polygon - np.pi * R**2)
     outer, _, area, _ = ngsolve_fluxes(mesh)
     assert outer == pytest.approx(8.0, rel=1e-12)  # 2 x the square's area: outward normals
+
+
+def test_to_ngsolve_in_memory_names_normals_and_solve(mesh1):
+    """The in-memory route (``cad_cornerlop.io.ngsolve.to_ngsolve``) gives what the 2.2 file
+    gives netgen's reader: names facet by facet, outward normals, the exact Neumann solve."""
+    ng = pytest.importorskip("ngsolve")
+    from cad_cornerlop.io.ngsolve import to_ngsolve
+
+    mesh = to_ngsolve(mesh1)
+    assert mesh.dim == 2 and mesh.ne == mesh1.n_triangles
+    assert set(mesh.GetBoundaries()) == set(NAMES) and set(mesh.GetMaterials()) == {"matrix", "inclusion"}
+    assert ngsolve_misplaced(mesh) == {name: 0 for name in NAMES}
+    assert sum(1 for _ in mesh.Elements(ng.BND)) == len(mesh1.edges)
+    outer, inner, area, incl = ngsolve_fluxes(mesh)
+    assert area == pytest.approx(area2(mesh1.points[mesh1.triangles]).sum() / 2, rel=1e-13)
+    assert outer == pytest.approx(2 * area, rel=1e-12) and inner == pytest.approx(-2 * incl, rel=1e-12)
+    assert ngsolve_neumann_error(mesh) < 1e-10
+    inc = ng.Integrate(ng.CF(1), mesh, definedon=mesh.Materials("inclusion"))
+    assert inc == pytest.approx(area2(mesh1.points[mesh1.triangles[mesh1.regions == 1]]).sum() / 2,
+                                rel=1e-13)  # the materials are on their own regions
+
+
+def test_to_ngsolve_controls_fail(mesh1, monkeypatch):
+    """Swapped groups put names on the wrong facets; reversed lines turn the normals inward."""
+    pytest.importorskip("ngsolve")
+    from dataclasses import replace
+
+    from cad_cornerlop.io.ngsolve import to_ngsolve
+
+    swapped = replace(mesh1, boundary_groups={"left": np.array([CIRCLE]), "interface": np.array([LEFT])})
+    bad = ngsolve_misplaced(to_ngsolve(swapped))
+    assert bad["left"] > 0 and bad["interface"] > 0
+    right = io_groups.domain_left
+    monkeypatch.setattr(io_groups, "domain_left", lambda m: ~right(m))
+    outer, _, area, _ = ngsolve_fluxes(to_ngsolve(mesh1))
+    assert outer == pytest.approx(-2 * area, rel=1e-12)
+
+
+def test_to_ngsolve_second_order(mesh2):
+    """6-node triangles in memory (the file route needs netgen's reader patched): NGSolve curves
+    the inclusion from the midpoints on the circle (its area pi R^2 within 1% of the polygon's
+    error), the names hold for the 3 nodes of every line, the normals point out."""
+    ng = pytest.importorskip("ngsolve")
+    from cad_cornerlop.io.ngsolve import to_ngsolve
+
+    mesh = to_ngsolve(mesh2)
+    assert mesh.dim == 2 and mesh.ne == mesh2.n_triangles
+    assert ngsolve_misplaced(mesh) == {name: 0 for name in NAMES}
+    incl = ng.Integrate(ng.CF(1), mesh, definedon=mesh.Materials("inclusion"), order=8)
+    straight = mesh2.vertex_mesh()
+    polygon = area2(straight.points[straight.triangles[straight.regions == 1]]).sum() / 2
+    assert abs(incl - np.pi * R**2) < 1e-2 * abs(polygon - np.pi * R**2)
+    outer, _, _, _ = ngsolve_fluxes(mesh)
+    assert outer == pytest.approx(8.0, rel=1e-12)
+    # the control: the same triangles without their midpoints are the polygon
+    flat = to_ngsolve(straight)
+    flat_incl = ng.Integrate(ng.CF(1), flat, definedon=flat.Materials("inclusion"), order=8)
+    assert flat_incl == pytest.approx(polygon, rel=1e-12)
+
+
+def test_to_ngsolve_refuses_overlapping_groups(mesh1):
+    pytest.importorskip("ngsolve")
+    from dataclasses import replace
+
+    from cad_cornerlop.io.ngsolve import to_ngsolve
+
+    both = replace(mesh1, boundary_groups={**mesh1.boundary_groups, "walls": np.array([LEFT, TOP])})
+    with pytest.raises(cl.InputError, match="CAD edge 3 is in 2 physical groups .*an NGSolve mesh gives each element one name"):
+        to_ngsolve(both)
 
 
 # ---------------------------------------------------------------------------------------------

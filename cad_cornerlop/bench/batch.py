@@ -6,7 +6,8 @@ two-worker Dask LocalCluster; the overhead per item of each on a tiny mesh.
 - sweep: the 104 airfoils of ``demo.naca4_family()`` in the far-field box, with the options of
   ``examples/airfoil_sweep.py`` (min_angle 25, ``demo.graded_size(0.015, 0.3, 0.25)``): meshes per second and triangles
   per second of each way, the speed-up over serial (goals: >= 1.7 for ``--jobs 2``, >= 1.6 for
-  two Dask workers, on a 2-core machine), and a check that every mesh is identical (points,
+  two Dask workers, on a 2-core machine; Dask with its defaults and with
+  :data:`cad_cornerlop.batch.QUIET_DASK`), and a check that every mesh is identical (points,
   triangles, edges) to the serial one;
 - overhead: ``--tiny`` unit squares of a few triangles: (time - serial time) / items for the
   pool and for Dask, start-up included.
@@ -89,17 +90,20 @@ def _idle_rate(client, seconds=3.0) -> float:
     return (time.process_time() - c0 + _dask_cpu(client) - o0) / (time.perf_counter() - w0)
 
 
-def _dask_cluster(n):
-    """A LocalCluster of ``n`` single-thread worker processes, without Dask's statistical
-    profiler (it samples the worker threads every 10 ms: the meshes took twice the wall time
-    with it here, on a loaded machine)."""
+def _dask_cluster(n, quiet=True):
+    """A LocalCluster of ``n`` single-thread worker processes, with Dask's defaults or (``quiet``)
+    with :data:`cad_cornerlop.batch.QUIET_DASK`: no statistical profiler (it samples the
+    worker threads every 10 ms: the meshes took twice the wall time with it here, on a loaded
+    machine), slower ticks and monitors."""
     import dask
     from distributed import Client, LocalCluster
 
-    dask.config.set({"distributed.worker.profile.enabled": False})
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, worker_dashboard_address=None)
-    return cluster, Client(cluster)
+    from ..batch import QUIET_DASK
+
+    with dask.config.set(QUIET_DASK if quiet else {}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=None, worker_dashboard_address=None)
+        return cluster, Client(cluster)
 
 
 def _cache_stats():
@@ -162,22 +166,25 @@ def sweep(jobs, repeat, use_dask=True):
            _children_cpu)
     if not use_dask:
         return
-    try:  # after the pool: with Dask's threads running, the pool would not fork
-        cluster, client = _dask_cluster(jobs)
-    except ImportError as exc:
-        print(f"  dask: skipped ({exc})")
-        return
-    try:
-        list(cl.mesh_many(srcs[:2 * jobs], options, executor=client, progress=False))  # warm
-        idle = _idle_rate(client)
-        print(f"  dask: {jobs} workers idle at {idle:.3f} CPU s per s (scheduler, workers, nannies)")
-        report(f"dask, {jobs} workers",
-               lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
-               lambda: _dask_cpu(client), idle)
-        print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
-    finally:
-        client.close()
-        cluster.close()
+    for quiet in (False, True):  # after the pool: with Dask's threads running, the pool would not fork
+        what = "QUIET_DASK" if quiet else "defaults"
+        try:
+            cluster, client = _dask_cluster(jobs, quiet)
+        except ImportError as exc:
+            print(f"  dask: skipped ({exc})")
+            return
+        try:
+            list(cl.mesh_many(srcs[:2 * jobs], options, executor=client, progress=False))  # warm
+            idle = _idle_rate(client)
+            print(f"  dask ({what}): {jobs} workers idle at {idle:.3f} CPU s per s (scheduler, "
+                  "workers, nannies)")
+            report(f"dask, {jobs} w, {'quiet' if quiet else 'dflt'}",
+                   lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
+                   lambda: _dask_cpu(client), idle)
+            print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
+        finally:
+            client.close()
+            cluster.close()
 
 
 def overhead(repeat, n, use_dask=True):
@@ -209,7 +216,7 @@ def overhead(repeat, n, use_dask=True):
             idle = _idle_rate(client)
             w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
                                repeat, lambda: _dask_cpu(client))
-            print(f"  dask, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU (+{1e3 * (c - idle * w - c_s) / n:.3f} "
+            print(f"  dask, 1 worker (QUIET_DASK): +{1e3 * (c - c_s) / n:.3f} ms CPU (+{1e3 * (c - idle * w - c_s) / n:.3f} "
                   f"without the idle {idle:.3f} CPU s per s), +{1e3 * (w - w_s) / n:.3f} ms wall per "
                   "item (cluster already up)")
         finally:

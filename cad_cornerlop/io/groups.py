@@ -220,10 +220,11 @@ def names_from_groups(groups, n_regions):
     return region_names, region_groups, boundary_groups
 
 
-def refuse_overlaps(groups, version):
+def refuse_overlaps(groups, version, target=None):
     """Raise :class:`InputError` if an entity lies in two physical groups (MSH 2.2, one physical
     tag per element, cannot say so: gmsh repeats the element per group, NGSolve then keeps the
-    first name and counts the edge twice)."""
+    first name and counts the edge twice). ``target``: what cannot say it, if not the file
+    format (e.g. "an NGSolve mesh")."""
     names = {}
     for dim, _, name, ents in groups:
         for e in ents:
@@ -232,10 +233,11 @@ def refuse_overlaps(groups, version):
         if len(ns) > 1:
             what = f"region {e - 1}" if dim == 2 else f"CAD edge {e - 1}"
             raise InputError(
-                f"{what} is in {len(ns)} physical groups ({', '.join(map(repr, ns))}): MSH {version} "
-                "gives each element one physical tag, so readers would keep one name and count the "
-                "element twice; write version='4.1' (any number of groups per entity) or make the "
-                "groups disjoint")
+                f"{what} is in {len(ns)} physical groups ({', '.join(map(repr, ns))}): "
+                + (f"{target} gives each element one name; make the groups disjoint" if target else
+                   f"MSH {version} gives each element one physical tag, so readers would keep one "
+                   "name and count the element twice; write version='4.1' (any number of groups "
+                   "per entity) or make the groups disjoint"))
 
 
 def _as_2d(a, k):
