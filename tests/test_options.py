@@ -259,7 +259,8 @@ def test_a_null_build123d_shape_is_a_cad_error():
 
 def test_nothing_is_patched_unless_the_plugin_is_imported():
     pytest.importorskip("cadquery")
-    code = ("import cadquery as cq, cad_cornerlop as cl; cl.mesh(cq.Sketch().rect(1, 1)); "
+    code = ("import cadquery as cq, cad_cornerlop as cl, cad_cornerlop.api, cad_cornerlop.cad; "
+            "cl.cad.from_cad(cq.Sketch().rect(1, 1)); "
             "print(hasattr(cq.Sketch, 'mesh'), hasattr(cq.Workplane, 'mesh'))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
