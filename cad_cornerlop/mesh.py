@@ -138,17 +138,9 @@ class Mesh:
 
     def angles(self) -> np.ndarray:
         """Interior angles of every (vertex) triangle, ``(M, 3)`` in degrees (angle at each vertex)."""
-        p = self.points[np.asarray(self.triangles)[:, :3]]
-        e0 = p[:, 2] - p[:, 1]
-        e1 = p[:, 0] - p[:, 2]
-        e2 = p[:, 1] - p[:, 0]
-        l0, l1, l2 = (np.hypot(e[:, 0], e[:, 1]) for e in (e0, e1, e2))
-        cross = np.abs(e2[:, 0] * (-e1[:, 1]) - e2[:, 1] * (-e1[:, 0]))
-        a0 = np.arctan2(cross, -(e2 * e1).sum(1))
-        a1 = np.arctan2(cross, -(e0 * e2).sum(1))
-        a2 = np.pi - a0 - a1
-        del l0, l1, l2
-        return np.degrees(np.stack([a0, a1, a2], axis=1))
+        from .measures import angles
+
+        return angles(self.points[np.asarray(self.triangles)[:, :3]])
 
     def quality(self):
         """Angles, radius-edge ratios and the triangles below kappa with the ball explaining each

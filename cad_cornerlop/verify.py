@@ -18,7 +18,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,6 +25,7 @@ from scipy.spatial import cKDTree
 
 from .engine._predicates import incircle_many, indiametral_many, orient2d_many
 from .errors import CornerlopError
+from .measures import circumcircles, radius_edge, smallest_angle_below
 
 
 class VerificationError(CornerlopError):
@@ -67,28 +67,6 @@ class Report:
         self.problems.append(what)
 
 
-def _smallest_angle_below(p, kappa_deg, rel=1e-9):
-    """Mask of triangles (points p (M, 3, 2)) whose smallest angle is below kappa, by the test
-    the kernel uses: (2A)^2 < sin^2(kappa) l2 l3, with a relative slack against rounding."""
-    a, b, c = p[:, 0], p[:, 1], p[:, 2]
-    l = np.stack([((b - c) ** 2).sum(1), ((c - a) ** 2).sum(1), ((a - b) ** 2).sum(1)], 1)
-    l.sort(axis=1)
-    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    s2 = math.sin(math.radians(kappa_deg)) ** 2
-    return cross * cross < s2 * l[:, 1] * l[:, 2] * (1.0 - rel)
-
-
-def _circumcircles(p):
-    a, b, c = p[:, 0], p[:, 1], p[:, 2]
-    bx, by = b[:, 0] - a[:, 0], b[:, 1] - a[:, 1]
-    cx, cy = c[:, 0] - a[:, 0], c[:, 1] - a[:, 1]
-    d = 2.0 * (bx * cy - by * cx)
-    b2, c2 = bx * bx + by * by, cx * cx + cy * cy
-    ux = (cy * b2 - by * c2) / d
-    uy = (bx * c2 - cx * b2) / d
-    return np.stack([a[:, 0] + ux, a[:, 1] + uy], 1), np.hypot(ux, uy)
-
-
 def _pairs_within(tree, centers, radii):
     """(query index, point index) pairs with the point within ``radii`` (slightly enlarged)."""
     lists = tree.query_ball_point(centers, radii * (1 + 1e-7) + 1e-300, return_sorted=False)
@@ -118,17 +96,14 @@ def quality(mesh) -> Quality:
     """Angles, radius-edge ratios, and the triangles below kappa with the ball explaining each."""
     ang = mesh.angles()
     p = mesh.points[mesh.triangles]
-    below = np.flatnonzero(_smallest_angle_below(p, mesh.min_angle))
-    e = np.stack([((p[:, 1] - p[:, 2]) ** 2).sum(1), ((p[:, 2] - p[:, 0]) ** 2).sum(1),
-                  ((p[:, 0] - p[:, 1]) ** 2).sum(1)], 1)
-    _, rad = _circumcircles(p)
+    below = np.flatnonzero(smallest_angle_below(p, mesh.min_angle))
     bins = np.linspace(0.0, 180.0, 37)
     return Quality(
         min_angle=float(ang.min()) if len(ang) else float("nan"),
         max_angle=float(ang.max()) if len(ang) else float("nan"),
         histogram=np.histogram(ang.min(1), bins)[0],
         bins=bins,
-        radius_edge=rad / np.sqrt(e.min(1)),
+        radius_edge=radius_edge(p),
         below=below,
         explained_by=explain(mesh, below),
     )
@@ -165,7 +140,7 @@ def verify(mesh, *, raise_on_error=True) -> Report:
     # circumcircle; (b) no mesh point at all inside any circumcircle (candidates by a k-d tree)
     _check_local_delaunay(tri, pts, rep)
     tree = cKDTree(pts)
-    cen, rad = _circumcircles(p)
+    cen, rad = circumcircles(p)
     q, j = _pairs_within(tree, cen, rad)
     own = (tri[q] == j[:, None]).any(1)
     q, j = q[~own], j[~own]
@@ -177,7 +152,7 @@ def verify(mesh, *, raise_on_error=True) -> Report:
     # 3. conformity to the curves
     _check_curves(mesh, tree, rep)
     # 4. Lemma 6(2)
-    below = np.flatnonzero(_smallest_angle_below(p, mesh.min_angle))
+    below = np.flatnonzero(smallest_angle_below(p, mesh.min_angle))
     why = explain(mesh, below)
     if (why < 0).any():
         t = int(below[why < 0][0])

@@ -16,7 +16,8 @@ from hypothesis import given, reject, settings, strategies as st
 
 import cad_cornerlop as cl
 from cad_cornerlop import InputError, Options
-from cad_cornerlop.bench.refine import _ours_prcc, square_with_polygon_hole
+from cad_cornerlop.bench.refine import square_with_polygon_hole
+from cad_cornerlop.io.poly import from_triangle
 from cad_cornerlop.cli import main
 from cad_cornerlop.refine.driver import refine
 
@@ -49,7 +50,7 @@ def test_triangle_examples_lose_points_and_keep_lemma_6(name, kappa):
     """Triangle's own examples: fewer points, the same input points and balls, nothing below
     kappa that Lemma 6(2) does not explain, and the points add up: input + every point a rule
     added (the repairs after the relaxing smoothing included) - the removed ones."""
-    prcc = _ours_prcc(triangle.get_data(name))
+    prcc = from_triangle(triangle.get_data(name))
     plain = refine(prcc, Options(min_angle=kappa))
     fewer = refine(prcc, Options(min_angle=kappa, coarsen=True))
     assert fewer.n_points < plain.n_points
@@ -69,7 +70,7 @@ def test_points_inside_straight_curves_and_on_the_hull_are_merged_away():
     """On the square with a 256-gon hole some points on the square's sides (the convex hull)
     go; the sides are still tiled by mesh edges on the lines."""
     d = square_with_polygon_hole()
-    prcc = _ours_prcc(d)
+    prcc = from_triangle(d)
     plain, fewer = _pair(prcc, min_angle=cl.PROVEN_MIN_ANGLE)
 
     def on_square(m):
@@ -161,11 +162,11 @@ def test_size_function_with_balls_never_adds_points(kw):
 def _circumcentres_of_bad_triangles_in_balls(m):
     """Step 13's fixed point, stronger than Lemma 6(2): every triangle below kappa has its
     circumcentre inside a ball B(p) (open disk of radius d(p))."""
-    from cad_cornerlop.verify import _circumcircles, _smallest_angle_below
+    from cad_cornerlop.measures import circumcircles, smallest_angle_below
 
     p = m.points[m.triangles]
-    bad = np.flatnonzero(_smallest_angle_below(p, m.min_angle))
-    cen, _ = _circumcircles(p[bad])
+    bad = np.flatnonzero(smallest_angle_below(p, m.min_angle))
+    cen, _ = circumcircles(p[bad])
     inside = np.zeros(len(bad), bool)
     for q, r in zip(m.lopped, m.ball_radius):
         inside |= ((cen - m.points[q]) ** 2).sum(1) < r * r
@@ -178,7 +179,7 @@ def _circumcentres_of_bad_triangles_in_balls(m):
 def test_bad_triangles_are_the_ones_step_13_leaves(name, kw):
     for kappa in (cl.PROVEN_MIN_ANGLE, 33.0):
         _circumcentres_of_bad_triangles_in_balls(
-            refine(_ours_prcc(triangle.get_data(name)), Options(min_angle=kappa, **kw)))
+            refine(from_triangle(triangle.get_data(name)), Options(min_angle=kappa, **kw)))
 
 
 @pytest.mark.parametrize("deg", [2.0, 10.0])
@@ -247,7 +248,7 @@ def test_lean_settings_beat_both_triangle_runs_on_the_square():
     """lop_angle=60, optimal points and coarsening (removals and collapses) on the square with
     a 256-gon hole: fewer points than Triangle -q and -D at 20.7 and 30 degrees, kappa held."""
     d = square_with_polygon_hole()
-    prcc = _ours_prcc(d)
+    prcc = from_triangle(d)
     for kappa in (cl.PROVEN_MIN_ANGLE, 30.0):
         m = refine(prcc, Options(min_angle=kappa, lop_angle=60, steiner="optimal", coarsen=3))
         assert m.stats["collapsed"] > 0
@@ -269,7 +270,7 @@ def test_one_pass_only_removes_and_collapses_and_more_passes_remove_more():
     """coarsen=1: one pass, no smoothing, so every surviving point is where refinement put it
     or, for each edge collapse, at the midpoint of two points it put; three passes (smoothing
     between) leave fewer points still."""
-    prcc = _ours_prcc(square_with_polygon_hole())
+    prcc = from_triangle(square_with_polygon_hole())
     plain = refine(prcc, Options(min_angle=30))
     one = refine(prcc, Options(min_angle=30, coarsen=1))
     three = refine(prcc, Options(min_angle=30, coarsen=3))

@@ -60,9 +60,9 @@ def test_a_preset_name_an_options_and_keywords_give_one_mesh():
 
 def test_lean_gives_fewer_points_than_proven():
     triangle = pytest.importorskip("triangle")
-    from cad_cornerlop.bench.refine import _ours_prcc
+    from cad_cornerlop.io.poly import from_triangle
 
-    prcc = _ours_prcc(triangle.get_data("A"))
+    prcc = from_triangle(triangle.get_data("A"))
     proven, lean = cl.mesh(prcc, "proven"), cl.mesh(prcc, "lean")
     assert lean.n_points < 0.9 * proven.n_points
     assert lean.angles().min() >= 0  # verify() (conftest) checked kappa away from lopped corners
@@ -73,9 +73,9 @@ def test_calls_of_the_old_keyword_style_keep_working():
                   offcenters=True, steiner="offcenter")
     assert same(old, cl.mesh(BOX, max_area=0.05))
     triangle = pytest.importorskip("triangle")
-    from cad_cornerlop.bench.refine import _ours_prcc
+    from cad_cornerlop.io.poly import from_triangle
 
-    a = _ours_prcc(triangle.get_data("A"))
+    a = from_triangle(triangle.get_data("A"))
     circ = cl.mesh(a, offcenters=False)
     assert circ.options.steiner == "circumcenter"
     assert same(circ, cl.mesh(a, steiner="circumcenter"))
@@ -282,9 +282,9 @@ def test_the_cli_has_a_flag_per_field_and_the_preset(tmp_path, capsys):
     poly = tmp_path / "a.poly"
     triangle = pytest.importorskip("triangle")
     from cad_cornerlop.io.poly import write_poly
-    from cad_cornerlop.bench.refine import _ours_prcc
+    from cad_cornerlop.io.poly import from_triangle
 
-    write_poly(str(poly), _ours_prcc(triangle.get_data("A")))
+    write_poly(str(poly), from_triangle(triangle.get_data("A")))
     counts = {}
     for preset in ("proven", "lean"):
         out = tmp_path / f"{preset}.msh"

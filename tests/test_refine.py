@@ -528,9 +528,10 @@ def test_optimal_steiner_points_keep_kappa_and_use_no_more_points():
     """steiner='optimal' (the bisector point whose new triangles all meet kappa, farthest
     first): every guarantee holds, and on the square with a 256-gon hole it needs fewer points
     than the off-centres (measured 500 against 516 at 20.7 deg, 906 against 916 at 30)."""
-    from cad_cornerlop.bench.refine import _ours_prcc, square_with_polygon_hole
+    from cad_cornerlop.bench.refine import square_with_polygon_hole
+    from cad_cornerlop.io.poly import from_triangle
 
-    prcc = _ours_prcc(square_with_polygon_hole())
+    prcc = from_triangle(square_with_polygon_hole())
     for kappa in (cl.PROVEN_MIN_ANGLE, 30.0):
         off = refine(prcc, Options(min_angle=kappa))
         opt = refine(prcc, Options(min_angle=kappa, steiner="optimal"))
@@ -647,9 +648,9 @@ def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
     1163 points against 1164, a 27.7 deg triangle left.)"""
     from cad_cornerlop.refine import _kernel as K, driver
 
-    from cad_cornerlop.bench.refine import _ours_prcc
+    from cad_cornerlop.io.poly import from_triangle
 
-    prcc = _ours_prcc(triangle.get_data(name))
+    prcc = from_triangle(triangle.get_data(name))
     fast = refine(prcc, Options(**kw))
 
     def full_rounds(st, status, opts, regmax, margin, work, progress, est, drops):

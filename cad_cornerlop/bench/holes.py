@@ -116,9 +116,10 @@ def plate_prcc(n=80):
 def bench_square(repeat):
     from ..options import Options
     from ..refine.driver import refine
-    from .refine import _ours_prcc, square_with_polygon_hole
+    from ..io.poly import from_triangle
+    from .refine import square_with_polygon_hole
 
-    prcc = _ours_prcc(square_with_polygon_hole())
+    prcc = from_triangle(square_with_polygon_hole())
     refine(prcc, Options(max_area=1e-3))  # warm (compilation)
     t, m = _cpu(lambda: refine(prcc, Options(max_area=1e-6)), repeat)
     print(f"square with a 256-gon hole, max_area 1e-06: {t:7.3f} s  {m.n_triangles} triangles")

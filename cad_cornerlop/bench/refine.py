@@ -24,7 +24,9 @@ import time
 
 import numpy as np
 
-from ..verify import _smallest_angle_below, encroached_edges, explain
+from ..io.poly import from_triangle
+from ..measures import angles, smallest_angle_below
+from ..verify import encroached_edges, explain
 
 PROVEN = math.degrees(math.asin(1 / (2 * math.sqrt(2))))
 
@@ -39,13 +41,7 @@ def _best(f, repeat):
 
 
 def _min_angle(points, tri):
-    p = points[tri][:, :, :2]
-    e = [p[:, (i + 2) % 3] - p[:, (i + 1) % 3] for i in range(3)]
-    ang = []
-    for i in range(3):
-        u, v = -e[(i + 1) % 3], e[(i + 2) % 3]
-        ang.append(np.degrees(np.arctan2(np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]), (u * v).sum(1))))
-    return float(np.min(ang))
+    return float(angles(np.asarray(points, float)[tri][:, :, :2]).min())
 
 
 def square_with_polygon_hole(n=256):
@@ -71,20 +67,6 @@ def _straight_inputs():
     return out
 
 
-def _ours_prcc(d):
-    """The PRCC of a Triangle input dict (vertices, segments, holes); vertices on no segment
-    are isolated input points, as Triangle keeps them (face.poly has two)."""
-    from ..curves import Line
-    from ..prcc import PRCC
-
-    v = np.asarray(d["vertices"], float)
-    segs = np.asarray(d["segments"], int)
-    free = np.setdiff1d(np.arange(len(v)), np.unique(segs))
-    curves = [Line(v[a], v[b]) for a, b in segs]
-    holes = [tuple(h) for h in d.get("holes", np.zeros((0, 2)))]
-    return PRCC.from_curves(curves, points=v[free], holes=holes)
-
-
 #: The configurations the count benchmark runs: name -> mesh options.
 COUNT_CONFIGS = {
     "ours": {},  # Algorithm 1 as analysed
@@ -97,17 +79,17 @@ COUNT_CONFIGS = {
 
 def _below(points, tri, kappa):
     """Triangles with an angle below kappa (the invariant checker's test)."""
-    return int(_smallest_angle_below(np.asarray(points, float)[tri][:, :, :2], kappa).sum())
+    return int(smallest_angle_below(np.asarray(points, float)[tri][:, :, :2], kappa).sum())
 
 
-def _encroached(r):
+def encroached_count(r):
     """Subsegments of a Triangle output with a vertex in their closed diametral disk (the
     invariant checker's test): where its output falls short of Lemma 6(1)."""
     q, _ = encroached_edges(np.asarray(r["vertices"], float), np.asarray(r["segments"], np.int64))
     return int(np.unique(q).size)
 
 
-def _unexplained(r, prcc, kappa):
+def unexplained_count(r, prcc, kappa):
     """Triangles of a Triangle output below kappa that Lemma 6(2) does not explain even with
     the largest balls Algorithm 1 starts with: not within 2 d_0(p) of an acute input corner p,
     d_0(p) = (sqrt 2 - 1) lfs_0(p) (the invariant checker's test, :func:`~..verify.explain`)."""
@@ -116,7 +98,7 @@ def _unexplained(r, prcc, kappa):
     from ..refine.driver import initial_ball_radius
 
     v, t = np.asarray(r["vertices"], float), np.asarray(r["triangles"], np.int64)
-    below = np.flatnonzero(_smallest_angle_below(v[t], kappa))
+    below = np.flatnonzero(smallest_angle_below(v[t], kappa))
     pts = np.asarray(prcc.points, float)
     corners = np.flatnonzero(prcc.acute_corners(90.0))
     if not len(below) or not len(corners):
@@ -150,7 +132,7 @@ def bench_counts(repeat):
     logs = {(n, peer): [] for n in names for peer in ("Tri", "Tri-D")}
     same = {n: [] for n in names}  # rows where Triangle -D meets the guarantees: n <= Tri-D?
     for name, d in _straight_inputs().items():
-        prcc = _ours_prcc(d)
+        prcc = from_triangle(d)
         tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
         for q in (PROVEN, 30.0):
             counts = {n: refine(prcc, Options(min_angle=q, **kw)).n_points for n, kw in COUNT_CONFIGS.items()}
@@ -158,8 +140,8 @@ def bench_counts(repeat):
             rd = triangle.triangulate(tin, f"pDq{q:.4f}")
             nt, nd = len(r["vertices"]), len(rd["vertices"])
             bd = _below(rd["vertices"], rd["triangles"], q)
-            ed = _encroached(rd)
-            ud = _unexplained(rd, prcc, q)
+            ed = encroached_count(rd)
+            ud = unexplained_count(rd, prcc, q)
             if ud == 0 and ed == 0:  # Triangle -D's mesh has the guarantees ours has
                 for n in names:
                     same[n].append(counts[n] <= nd)
@@ -168,7 +150,7 @@ def bench_counts(repeat):
                 logs[(n, "Tri-D")].append(math.log(counts[n] / nd))
             print(f"{name:26s} {q:5.1f} " + " ".join(f"{counts[n]:7d}" for n in names)
                   + f" {nt:6d} {nd:6d}  {_below(r['vertices'], r['triangles'], q):9d}/"
-                  f"{bd:<5d}{_encroached(r):7d}/{ed:<5d}{ud:8d}")
+                  f"{bd:<5d}{encroached_count(r):7d}/{ed:<5d}{ud:8d}")
     print("geometric means of the ratios:")
     for n in names:
         print(f"  {n:8s} /Triangle {math.exp(np.mean(logs[(n, 'Tri')])):.3f}   "
@@ -187,7 +169,7 @@ def bench_arcs(repeat):
     cases = {"Figure 4 tangency": demo.tangent_curves()}
     for name, d in _straight_inputs().items():
         if name in ("triangle:A.poly", "triangle:la.poly", "wedge_5deg"):
-            cases[name] = _ours_prcc(d)
+            cases[name] = from_triangle(d)
     print(f"{'input':20s} {'points':>7s} {'with arcs':>9s} {'max angle':>9s} {'with arcs':>9s}")
     for name, prcc in cases.items():
         m0 = refine(prcc, Options())
@@ -218,7 +200,7 @@ def bench_square(repeat, area=1e-6):
     from ..refine.driver import refine
 
     d = square_with_polygon_hole()
-    prcc = _ours_prcc(d)
+    prcc = from_triangle(d)
     refine(prcc, Options(max_area=1e-3))  # warm (compilation)
     t_ours, m = _best(lambda: refine(prcc, Options(max_area=area)), repeat)
     t_tri, r = _best(lambda: triangle.triangulate(d, f"pq{PROVEN:.4f}a{area:.12f}"), repeat)
@@ -237,7 +219,7 @@ def bench_scaling(repeat):
     from ..refine.driver import refine
 
     d = square_with_polygon_hole()
-    prcc = _ours_prcc(d)
+    prcc = from_triangle(d)
     area = 1 - math.pi * 0.25 ** 2
     refine(prcc, Options(max_area=1e-3))  # warm (compilation, cache loading)
     print("\n== scaling (square with 256-gon hole) ==")

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import FormatError
 from . import groups as _groups
-from .pyvista import quality
+from .pyvista import cell_quality
 
 
 def _curve_lines(mesh):
@@ -78,7 +78,7 @@ def plot(mesh, *, screenshot=None, show_curves=True, show_balls=True, histogram=
         mesh = mesh.vertex_mesh()
     pts = np.asarray(mesh.points, np.float64)
     tri = np.asarray(mesh.triangles, np.int64).reshape(-1, 3)
-    min_angle, _ = quality(mesh)
+    min_angle, _ = cell_quality(mesh)
     if len(tri):
         shade = ax.tripcolor(Triangulation(pts[:, 0], pts[:, 1], tri), facecolors=min_angle,
                              cmap="viridis", vmin=0.0, vmax=60.0, edgecolors="k", linewidth=0.25)

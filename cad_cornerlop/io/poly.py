@@ -224,3 +224,18 @@ def _number(name, r):
         return v if np.isfinite(v) else float(r)
     except ValueError:
         return float(r)
+
+
+def from_triangle(d):
+    """The PRCC of a Triangle input dict (``vertices``, ``segments``, optional ``holes``: what
+    ``triangle.get_data`` and ``triangle.triangulate`` take); vertices on no segment are
+    isolated input points, as Triangle keeps them (face.poly has two)."""
+    from ..curves import Line
+    from ..prcc import PRCC
+
+    v = np.asarray(d["vertices"], float)
+    segs = np.asarray(d["segments"], int)
+    free = np.setdiff1d(np.arange(len(v)), np.unique(segs))
+    curves = [Line(v[a], v[b]) for a, b in segs]
+    holes = [tuple(h) for h in d.get("holes", np.zeros((0, 2)))]
+    return PRCC.from_curves(curves, points=v[free], holes=holes)

@@ -11,22 +11,14 @@ import numpy as np
 from . import groups as _groups
 
 
-def quality(mesh):
-    """Per-triangle ``(min_angle_deg, radius_edge)``, both ``(M,) float64``.
+def cell_quality(mesh):
+    """Per-triangle ``(min_angle_deg, radius_edge)``, both ``(M,) float64``, of the vertex
+    triangles (see :mod:`cad_cornerlop.measures`; degenerate triangles have ``inf``)."""
+    from ..measures import angles, radius_edge
 
-    ``radius_edge`` is the circumradius over the shortest edge, the ratio Delaunay refinement
-    bounds (``1 / (2 sin kappa)`` for minimum angle ``kappa``; degenerate triangles give ``inf``).
-    """
     tri = np.asarray(mesh.triangles, np.int64)
     p = np.asarray(mesh.points, np.float64)[tri.reshape(len(tri), -1)[:, :3]]  # the vertices
-    lens = np.stack([np.hypot(*(p[:, (i + 2) % 3] - p[:, (i + 1) % 3]).T) for i in range(3)], 1)
-    d1, d2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    area2 = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        radius = lens.prod(1) / (2.0 * area2)  # R = abc / (4 area)
-        ratio = np.where(area2 > 0, radius / lens.min(1), np.inf)
-    angles = mesh.angles() if len(p) else np.zeros((0, 3))
-    return angles.min(1), ratio
+    return (angles(p).min(1) if len(p) else np.zeros(0)), radius_edge(p)
 
 
 def _xyz(mesh, in_3d):
@@ -71,7 +63,7 @@ def to_pyvista(mesh, *, in_3d=False):
     kind = pv.CellType.TRIANGLE if order == 1 else pv.CellType.QUADRATIC_TRIANGLE
     types = np.full(len(tri), kind, np.uint8)
     grid = pv.UnstructuredGrid(cells, types, _xyz(mesh, in_3d))
-    min_angle, ratio = quality(mesh)
+    min_angle, ratio = cell_quality(mesh)
     grid.cell_data["region"] = np.asarray(mesh.regions, np.int64)
     grid.cell_data["min_angle"] = min_angle
     grid.cell_data["radius_edge"] = ratio
