@@ -537,7 +537,9 @@ def size_values(size, x, y) -> np.ndarray:
     if h.shape not in ((), np.shape(x)):
         raise InputError(f"option size: size(x, y) returned shape {h.shape} for {len(x)} points; "
                          "it must return one value per point (or one for all)")
-    h = np.broadcast_to(h, np.shape(x))
+    # writable and contiguous: a read-only array (broadcast_to gives one) reaching a kernel
+    # compiles a second specialisation of its whole call tree
+    h = np.require(np.broadcast_to(h, np.shape(x)), np.float64, ["C", "W"])
     ok = np.isfinite(h) & (h > 0)
     if not ok.all():
         bad = int(np.flatnonzero(~ok.ravel())[0])
