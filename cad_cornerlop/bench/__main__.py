@@ -10,6 +10,7 @@ BENCHMARKS = {
     "holes": "cad_cornerlop.bench.holes",
     "refine": "cad_cornerlop.bench.refine",
     "batch": "cad_cornerlop.bench.batch",
+    "io": "cad_cornerlop.bench.io",
 }
 
 
