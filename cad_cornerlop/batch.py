@@ -340,12 +340,20 @@ def _workers(pool, kind) -> int:
 
 
 def _chunks(todo, n_workers, threads):
-    """The first item alone (it fills the numba cache), then chunks of the rest: a task per
-    item costs a round trip (milliseconds on Dask), so an item that meshes in milliseconds goes
-    with others; at least 8 chunks per worker keep the load balanced."""
+    """The first item alone (it fills the numba cache), then chunks of the rest, largest first
+    ("guided"): a task per item costs a round trip (milliseconds on Dask), so an item that
+    meshes in milliseconds goes with others, and the chunks shrink toward the end (a quarter
+    of what is left per worker, at most 16 items) so that no worker is left with a long last
+    chunk while the others wait: 103 airfoils on 2 workers go as 12, 11, 10, 8, ..., 2, 1, 1."""
     first, rest = todo[:1], todo[1:]
-    size = 1 if threads else max(1, min(16, len(rest) // (8 * n_workers)))
-    return [first] * bool(first) + [rest[k:k + size] for k in range(0, len(rest), size)]
+    out = [first] * bool(first)
+    k = 0
+    while k < len(rest):
+        left = len(rest) - k
+        size = 1 if threads else max(1, min(16, left // (4 * n_workers)))
+        out.append(rest[k:k + size])
+        k += size
+    return out
 
 
 def _run_chunk(tasks):
