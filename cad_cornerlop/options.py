@@ -272,7 +272,9 @@ PRESETS = {
     "proven": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "offcenter", "offcenter_angle": None,
                "smooth": 0, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
                "split": "bisector", "fallback": None},
-    "lean": {"lop_angle": 60.0, "steiner": "optimal", "coarsen": 3, "fallback": "proven"},
+    "lean": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "optimal", "offcenter_angle": None,
+             "smooth": 0, "coarsen": 3, "lop_angle": 60.0, "ball_arcs": False,
+             "split": "bisector", "fallback": "proven"},
 }
 
 #: The preset ``mesh()`` uses when no options are given.

@@ -410,8 +410,8 @@ def test_ball_arcs_cut_the_large_angles_at_a_zero_angle_tangency():
     from cad_cornerlop import demo
 
     prcc = demo.tangent_curves()
-    plain = refine(prcc, Options(tau=0.5))
-    arcs = refine(prcc, Options(tau=0.5, ball_arcs=True))
+    plain = refine(prcc, Options.preset("proven", tau=0.5))
+    arcs = refine(prcc, Options.preset("proven", tau=0.5, ball_arcs=True))
     assert arcs.stats["ball_arc_points"] > 0 and plain.stats["ball_arc_points"] == 0
     assert len(arcs.quality().unexplained) == 0
     assert max_angle_near_balls(arcs) < 150.0 < max_angle_near_balls(plain)
