@@ -628,7 +628,7 @@ def test_interrupted_write_leaves_the_old_file(mesh, tmp_path, monkeypatch, ext)
     def interrupted(*a, **k):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(msh_mod, "_elements41", interrupted)  # .msh: after the nodes
+    monkeypatch.setattr(msh_mod.v41, "write_elements", interrupted)  # .msh: after the nodes
     monkeypatch.setattr(meshio, "write", interrupted)  # the others
     changed = square_with_hole(h=0.25)
     with pytest.raises(KeyboardInterrupt):

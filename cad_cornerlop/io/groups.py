@@ -1,6 +1,6 @@
 """The gmsh physical-group layout of a :class:`~cad_cornerlop.mesh.Mesh`: entities, groups, tags.
 
-Every writer that knows about named groups (``io/msh.py``, ``io/meshio_bridge.py``) takes its
+Every writer that knows about named groups (``io/msh/``, ``io/meshio_bridge.py``) takes its
 numbering from here, so a mesh is numbered the same way in every file.
 
 Entities (gmsh's "elementary" entities)
@@ -9,7 +9,7 @@ Entities (gmsh's "elementary" entities)
 - one 1D entity per CAD edge (``source``) id ``s`` that occurs in ``mesh.edges``, tag ``s + 1``;
   the source of edge ``e`` is ``curve_source[edge_curve[e]]`` (``edge_curve[e]`` itself when
   ``curve_source`` is empty);
-- 0D entities only in the MSH 4.1 ``$Entities`` section (``io/msh.py``), for the vertices where
+- 0D entities only in the MSH 4.1 ``$Entities`` section (``io/msh/v41.py``), for the vertices where
   CAD edges end; they carry no elements and no groups.
 
 Physical groups (2: regions, then 1: CAD edges), tags unique across dimensions
