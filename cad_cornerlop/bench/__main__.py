@@ -11,6 +11,7 @@ BENCHMARKS = {
     "refine": "cad_cornerlop.bench.refine",
     "batch": "cad_cornerlop.bench.batch",
     "io": "cad_cornerlop.bench.io",
+    "quality": "cad_cornerlop.bench.quality",
 }
 
 
