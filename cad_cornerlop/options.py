@@ -112,6 +112,15 @@ class Options:
         factory=dict, flag=dict(type=_id_value, metavar="[CURVE=]L", action="append",
                                 help="largest edge length on the boundary curves, or on input "
                                      "curve CURVE (an index; repeatable)"))
+    curve_size: float | None = _opt(
+        None,
+        "With a size bound (``max_area``, ``region_max_area``, ``size``): the mesh edges on "
+        "every curve at most this many times the side of the equilateral triangle at the "
+        "smallest bound next to the curve, as gmsh meshes its curves at the target size first. "
+        "None: curves are split only where encroached, by ``max_edge`` and ``max_deflection``, "
+        "which leaves boundary edges up to ~1.4 times that side.",
+        flag=dict(type=_positive, metavar="F", help="curve edges at most F times the side of the "
+                  "equilateral triangle at the size bound"))
     max_deflection: float | None = _opt(
         None,
         "Chordal tolerance: the largest distance between a boundary edge and its curve (as OCC's "
@@ -146,6 +155,18 @@ class Options:
         "Sweeps of angle smoothing after the refinement (0: none): free Steiner points move to "
         "raise their smallest angle, the mesh is kept Delaunay, and rules 11-13 repair it.",
         flag=dict(type=int, metavar="N", help="sweeps of angle smoothing after the refinement"))
+    odt: int = _opt(
+        0,
+        "Sweeps of size-evening smoothing after the refinement (and ``coarsen``, before "
+        "``smooth``; 0: none): each Steiner point moves to the area-weighted mean of its star's "
+        "circumcentres (Chen and Xu's optimal Delaunay triangulation step), each point inside a "
+        "curve toward the midpoint of its neighbours on the curve, with Lawson flips after each "
+        "move; a move is kept only under ``smooth``'s exact checks and if no star triangle "
+        "falls below kappa. The triangles' sizes and shapes even out toward equilateral ones of "
+        "one size: on the CAD plate the area variation halves and the P1 error per triangle "
+        "drops by a fifth (``python -m cad_cornerlop.bench quality``).",
+        flag=dict(type=int, metavar="N", help="sweeps of size-evening (ODT) smoothing after the "
+                  "refinement"))
     coarsen: bool | int = _opt(
         False,
         "After refinement (before ``smooth``), remove the Steiner points the mesh does not need, "
@@ -270,7 +291,7 @@ class Options:
 PRESETS = {
     "quality": {},  # the field defaults above
     "proven": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "offcenter", "offcenter_angle": None,
-               "smooth": 0, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
+               "smooth": 0, "odt": 0, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
                "split": "bisector", "fallback": None},
     "lean": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "optimal", "offcenter_angle": None,
              "smooth": 0, "coarsen": 3, "lop_angle": 60.0, "ball_arcs": False,
@@ -282,8 +303,8 @@ DEFAULT_PRESET = "quality"
 
 #: The fields a preset's quality rules are made of: a fallback replaces these, keeping the size
 #: options (max_area, size, max_edge, max_deflection, ...) and the point cap.
-QUALITY_FIELDS = ("min_angle", "steiner", "offcenter_angle", "smooth", "coarsen", "lop_angle",
-                  "ball_arcs", "split")
+QUALITY_FIELDS = ("min_angle", "steiner", "offcenter_angle", "smooth", "odt", "coarsen",
+                  "lop_angle", "ball_arcs", "split")
 
 
 def _same(a, b) -> bool:
@@ -425,6 +446,8 @@ def _validate(o: Options) -> None:
     if o.max_deflection is not None and not (_is_real(o.max_deflection) and o.max_deflection > 0):
         _bad("max_deflection", o.max_deflection, "a positive length (or math.inf)")
     _count(o, "smooth", 0, 1000, "a number of sweeps in 0..1000")
+    _count(o, "odt", 0, 1000, "a number of sweeps in 0..1000")
+    _real(o, "curve_size", 0.1, 10.0, "in [0.1, 10] (or None)", hi_open=False, none=True)
     if o.coarsen is True or o.coarsen is np.True_:
         object.__setattr__(o, "coarsen", 3)
     elif o.coarsen is False or o.coarsen is np.False_:

@@ -28,13 +28,19 @@ import time
 
 import numpy as np
 
-#: Candidates: name -> mesh options (on top of max_area). ``edge_h``: every curve edge at most
-#: h (``max_edge`` on every curve), as gmsh meshes the boundary.
+#: Candidates: name -> mesh options (on top of max_area).
 CANDIDATES = {
     "default": {},
     "k30": dict(min_angle=30.0),
     "k34-oc42-s6": dict(min_angle=34.0, offcenter_angle=42.0, smooth=6),
-    "k34-oc42-s6-edge": dict(min_angle=34.0, offcenter_angle=42.0, smooth=6, edge_h=True),
+    "k34-oc42-s6-cs1": dict(min_angle=34.0, offcenter_angle=42.0, smooth=6, curve_size=1.0),
+    "odt2": dict(odt=2),
+    "odt3": dict(odt=3),
+    "odt6": dict(odt=6),
+    "odt3-cs1": dict(odt=3, curve_size=1.0),
+    "k30-odt2-cs1": dict(min_angle=30.0, odt=2, curve_size=1.0),
+    "k30-odt3-cs1": dict(min_angle=30.0, odt=3, curve_size=1.0),
+    "k30-odt3-cs1-s3": dict(min_angle=30.0, odt=3, curve_size=1.0, smooth=3),
 }
 
 
@@ -144,13 +150,9 @@ def gmsh_plate(face, h):
     return xyz[:, :2].copy(), tri, cpu
 
 
-def _ours(sk, a, h, kw, repeat):
+def _ours(sk, a, kw, repeat):
     import cad_cornerlop as cl
 
-    kw = dict(kw)
-    if kw.pop("edge_h", False):
-        n_curves = len(cl.to_prcc(sk)[0].curves)
-        kw["max_edge"] = {c: h for c in range(n_curves)}
     best, m = math.inf, None
     for _ in range(repeat):
         t = time.process_time()
@@ -169,7 +171,8 @@ def run(n_target, names, repeat):
     area = face.Area()
     a = area / n_target  # gmsh's triangles at side h come out near this mean area
     h = math.sqrt(4.0 * a / math.sqrt(3.0))  # the equilateral triangle of area a
-    cl.mesh(sk, max_area=50 * a)  # warm (compilation, cache loading)
+    for name in names:  # warm (compilation, cache loading): a coarse mesh each
+        cl.mesh(sk, max_area=50 * a, **CANDIDATES[name])
     gp, gt, g_cpu = gmsh_plate(face, h)
     g_err = poisson_l2_error(gp, gt)
     g_eN = g_err * len(gt)
@@ -182,7 +185,7 @@ def run(n_target, names, repeat):
           f"{gang.min():7.2f} {g_err:9.3e} {1.0:10.3f} {g_us:7.3f} {1.0:9.1f}")
     rows = {}
     for name in names:
-        m, cpu = _ours(sk, a, h, CANDIDATES[name], repeat)
+        m, cpu = _ours(sk, a, CANDIDATES[name], repeat)
         ang = min_angles(m.points, m.triangles)
         out = _outside_balls(m)
         err = poisson_l2_error(m.points, m.triangles)

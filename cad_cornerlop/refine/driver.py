@@ -20,6 +20,7 @@ from ..curves import ARC as _ARC, LINE as _LINE
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
+from ._odt import odt_sweep
 from ._smooth import candidates, repair_all, smooth_sweep
 
 _SQRT3_4 = math.sqrt(3.0) / 4.0
@@ -62,9 +63,32 @@ def _areas_and_perimeter(pk, n_reg):
     return np.abs(area), float(np.hypot(*(b - a).T).sum())
 
 
-def _curve_max_len2(pk, parent, opts: Options, pieces=(), size=1.0) -> np.ndarray:
+def _bound_side(pk, opts: Options, regmax) -> np.ndarray:
+    """``(nc,)`` for each curve piece, the side of the equilateral triangle at the smallest size
+    bound next to it: the area bounds of the regions on its two sides, and ``size(x, y)`` at
+    five points along its chord (after the tau pre-split a piece turns by at most tau, so the
+    chord is near it); inf where there is none."""
+    amin = np.full(len(pk.t0), np.inf)
+    for side in (np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)):
+        ok = (side >= 0) & (side < len(regmax))
+        amin[ok] = np.minimum(amin[ok], regmax[side[ok]])
+    h = np.sqrt(amin / _SQRT3_4)
+    if opts.size is not None and len(h):
+        p = np.asarray(pk.points, float)
+        ends = np.asarray(pk.ends, np.int64)
+        f = np.linspace(0.0, 1.0, 5)[None, :, None]
+        xy = (p[ends[:, 0]][:, None, :] * (1.0 - f) + p[ends[:, 1]][:, None, :] * f).reshape(-1, 2)
+        hs = size_values(opts.size_function, np.ascontiguousarray(xy[:, 0]),
+                         np.ascontiguousarray(xy[:, 1]))
+        h = np.minimum(h, hs.reshape(len(h), 5).min(1))
+    return h
+
+
+def _curve_max_len2(pk, parent, opts: Options, pieces=(), size=1.0, regmax=()) -> np.ndarray:
     ml = np.asarray(pk.max_length, float).copy() if getattr(pk, "max_length", None) is not None \
         else np.full(len(pk.t0), np.inf)
+    if opts.curve_size is not None:
+        ml = np.minimum(ml, opts.curve_size * _bound_side(pk, opts, regmax))
     for c, h in curve_max_edge(opts.max_edge, int(parent.max(initial=-1)) + 1).items():
         ml[parent == c] = np.minimum(ml[parent == c], h)
     delta = DEFLECTION_REL * size if opts.max_deflection is None else float(opts.max_deflection)
@@ -180,6 +204,37 @@ def _smooth(st, acute, min_angle, sweeps):
         if moved == 0:
             break
         if k >= 1:  # after two full sweeps, only the points still moving
+            todo = keep[:moved].copy()
+    return None if full else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
+
+
+#: ODT sweeps over every Steiner point before the sweeps go over the moving ones only.
+_ODT_FULL = 2
+
+
+def _odt(st, acute, min_angle, sweeps):
+    """``sweeps`` sweeps of :func:`_odt.odt_sweep` (size-evening ODT steps) over every Steiner
+    point; returns the triangle slots they rewrote, or None after a :func:`_smooth.repair_all`."""
+    tmask = np.zeros(len(st.tri), np.bool_)
+    full = False
+    balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
+    sin2k = math.sin(math.radians(min_angle)) ** 2
+    n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
+    todo = np.arange(n_in, nv)  # (in the order of the triangles' slots, or in strips: slower)
+    keep = np.empty_like(todo)
+    for k in range(int(sweeps)):
+        moved = odt_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
+                          st.treg, st.tmax, st.bd2, balls, todo, sin2k, True, st.sc, st.sta,
+                          st.stb, st.ckind, st.coff, st.cdata, st.cmaxlen2,
+                          int(st.cnt[S.NC_REAL]), tmask, keep)
+        if moved < 0:
+            repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
+                       int(st.cnt[S.NT]), tmask)
+            full = True
+            moved = -moved - 1
+        if moved == 0:
+            break
+        if k >= _ODT_FULL - 1:  # then only the points still moving
             todo = keep[:moved].copy()
     return None if full else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
 
@@ -408,7 +463,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.TINY2] = diag2 * 2.0 ** -80
 
     curves = (pk.kind, pk.off, pk.data, pk.left, pk.right,
-              _curve_max_len2(pk, parent, opts, pr.curves, prcc.size))
+              _curve_max_len2(pk, parent, opts, pr.curves, prcc.size, regmax))
     arcs = None
     if opts.ball_arcs and acute.any():
         curves, arcs = _with_arc_records(curves, acute, deg)
@@ -468,6 +523,8 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
                 st, status = repair(st, _smooth(st, acute, opts.min_angle, _COARSEN_SWEEPS))
                 if status != K.DONE:
                     break
+        if opts.odt and status == K.DONE:  # even the sizes first; the angle smoothing follows
+            st, status = repair(st, _odt(st, acute, opts.min_angle, opts.odt))
         for _ in range(_SMOOTH_CYCLES if opts.smooth else 0):
             if status != K.DONE:
                 break
