@@ -1,6 +1,6 @@
 """Accuracy per element against gmsh's Frontal-Delaunay, same run, as ratios (issue 15).
 
-``python -m cad_cornerlop.bench quality [--large] [--repeat N] [--only NAME,...]``
+``python -m cad_cornerlop.bench quality [--large] [--inputs] [--repeat N] [--only NAME,...]``
 
 The CAD plate with arcs (filleted rectangle, three holes, a slot: the plate of ``bench
 refine``'s gmsh section) at about 10k triangles (``--large``: about 1M as well), meshed by
@@ -16,6 +16,12 @@ solution against u on the mesh, **error x triangles against gmsh's** (the P1 L2 
 as h^2 ~ 1 / N, so error x N is what a triangle is worth, independent of the exact size),
 CPU seconds per triangle, and gmsh's time per triangle over ours. Our times are the best of
 ``--repeat`` runs after a warm-up (numba compilation excluded); gmsh runs once.
+
+``--inputs``: the recommended settings (:data:`RECOMMENDED`) against Algorithm 1 as analysed
+("proven": kappa 20.7, off-centres) on inputs with acute corners and tangencies (Triangle's
+``.poly`` examples, a 5 degree wedge, the paper's Figure 4 tangency, a NACA airfoil in a box),
+without a size bound: whether each finishes (or where it stops), its points, its smallest angle
+outside the lopped zones, and Triangle ``-q30``'s points (straight inputs).
 """
 
 from __future__ import annotations
@@ -42,6 +48,9 @@ CANDIDATES = {
     "k30-odt3-cs1": dict(min_angle=30.0, odt=3, curve_size=1.0),
     "k30-odt3-cs1-s3": dict(min_angle=30.0, odt=3, curve_size=1.0, smooth=3),
 }
+
+#: The settings recommended for the "quality" preset (issue 15).
+RECOMMENDED = "k30-odt3-cs1"
 
 
 def plate():
@@ -199,12 +208,74 @@ def run(n_target, names, repeat):
     return rows
 
 
+def _inputs():
+    """name -> (PRCC, Triangle input dict or None)."""
+    from .. import demo
+    from .refine import _ours_prcc, _straight_inputs
+    import triangle
+
+    out = {}
+    straight = _straight_inputs()
+    for name in ("box", "double_hex2", "double_hex3", "square_circle_hole"):
+        try:
+            straight[f"triangle:{name}.poly"] = triangle.get_data(name)
+        except Exception:  # pragma: no cover - a data file missing from this triangle build
+            pass
+    for name, d in straight.items():
+        out[name] = (_ours_prcc(d), d)
+    out["Figure 4 tangency"] = (demo.tangent_curves(), None)
+    out["NACA 2412 in a box"] = (demo.naca4("2412"), None)
+    return out
+
+
+def bench_inputs():
+    import triangle
+
+    from ..errors import GeometryError, RefinementError
+    from ..options import Options
+    from ..refine.driver import refine
+
+    quality = CANDIDATES[RECOMMENDED]
+    print(f"\n== acute corners and tangencies, no size bound: proven (Algorithm 1) vs {RECOMMENDED} "
+          f"{quality} ==")
+    print(f"{'input':26s} {'proven':>8s} {'quality':>8s} {'Tri -q30':>8s}  {'min angle outside zones':>24s}  verify")
+    for name, (prcc, d) in _inputs().items():
+        try:
+            refine(prcc, Options(max_points=100))
+        except GeometryError as exc:  # e.g. box.poly: segments enclose no region for us
+            print(f"{name:26s} refused as input: {str(exc)[:70]}")
+            continue
+        except RefinementError:
+            pass
+        res = {}
+        for key, kw in (("proven", {}), ("quality", quality)):
+            t = time.process_time()
+            try:
+                m = refine(prcc, Options(**kw))
+                out = _outside_balls(m)
+                ang = min_angles(m.points, m.triangles)
+                res[key] = (m.n_points, float(ang[out].min()) if out.any() else float("nan"),
+                            m.verify(raise_on_error=False).ok, time.process_time() - t)
+            except RefinementError as exc:
+                res[key] = (None, str(exc)[:60], False, time.process_time() - t)
+        tq = ""
+        if d is not None:
+            tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
+            tq = str(len(triangle.triangulate(tin, "pq30")["vertices"]))
+        cell = {k: (str(v[0]) if v[0] is not None else "FAILED") for k, v in res.items()}
+        angs = " / ".join(f"{v[1]:.2f}" if v[0] is not None else v[1] for v in res.values())
+        print(f"{name:26s} {cell['proven']:>8s} {cell['quality']:>8s} {tq:>8s}  {angs:>24s}  "
+              + "/".join("ok" if v[2] else "no" for v in res.values()))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench quality", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--only", default=",".join(CANDIDATES), help="candidates, comma-separated")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--large", action="store_true", help="also ~1M triangles (minutes)")
+    ap.add_argument("--inputs", action="store_true",
+                    help="also the recommended settings vs proven on acute and tangent inputs")
     ns = ap.parse_args(argv)
     names = [n for n in ns.only.split(",") if n]
     unknown = [n for n in names if n not in CANDIDATES]
@@ -214,7 +285,10 @@ def main(argv=None):
 
     print(f"cad_cornerlop quality benchmark, {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
           f"{os.cpu_count()} cores, python {platform.python_version()}; CPU seconds")
-    run(10_000, names, ns.repeat)
-    if ns.large:
-        run(1_000_000, names, 1)
+    if names:  # (--only "" --inputs: the inputs alone)
+        run(10_000, names, ns.repeat)
+        if ns.large:
+            run(1_000_000, names, 1)
+    if ns.inputs:
+        bench_inputs()
     return 0
