@@ -226,10 +226,11 @@ def test_random_star_polygons(radii, phase):
        st.sampled_from([dict(steiner="optimal"), dict(steiner="optimal", min_angle=30),
                         dict(min_angle=34, offcenter_angle=42, smooth=6),
                         dict(min_angle=30, offcenter_angle=40, steiner="optimal", smooth=3),
-                        dict(coarsen=2), dict(min_angle=30, steiner="optimal", coarsen=3, smooth=2)]))
+                        dict(coarsen=2), dict(min_angle=30, steiner="optimal", coarsen=3, smooth=2),
+                        dict(min_angle=30, odt=3, curve_size=1.0)]))
 def test_random_star_polygons_with_the_steiner_options(radii, phase, kw):
     """Random star polygons (acute corners included) under optimal points, aimed off-centres,
-    smoothing and coarsening: the domain is covered, kappa holds outside the balls (Lemma 6), and the
+    smoothing, coarsening and the quality settings (ODT sweeps, curve edges at the size): the domain is covered, kappa holds outside the balls (Lemma 6), and the
     mesh verifies."""
     n = len(radii)
     ang = phase + np.arange(n) * 2 * np.pi / n
