@@ -34,9 +34,10 @@ import time
 
 import numpy as np
 
-#: Candidates: name -> mesh options (on top of max_area).
+#: Candidates: name -> options on top of the "proven" preset (Algorithm 1 as analysed; no
+#: fallback) and max_area; "default" is the default preset as it stands.
 CANDIDATES = {
-    "default": {},
+    "proven": {},
     "k30": dict(min_angle=30.0),
     "k34-oc42-s6": dict(min_angle=34.0, offcenter_angle=42.0, smooth=6),
     "k34-oc42-s6-cs1": dict(min_angle=34.0, offcenter_angle=42.0, smooth=6, curve_size=1.0),
@@ -47,6 +48,7 @@ CANDIDATES = {
     "k30-odt2-cs1": dict(min_angle=30.0, odt=2, curve_size=1.0),
     "k30-odt3-cs1": dict(min_angle=30.0, odt=3, curve_size=1.0),
     "k30-odt3-cs1-s3": dict(min_angle=30.0, odt=3, curve_size=1.0, smooth=3),
+    "default": None,
 }
 
 #: The settings recommended for the "quality" preset (issue 15).
@@ -162,10 +164,11 @@ def gmsh_plate(face, h):
 def _ours(sk, a, kw, repeat):
     import cad_cornerlop as cl
 
+    preset, kw = ("proven", kw) if kw is not None else (None, {})
     best, m = math.inf, None
     for _ in range(repeat):
         t = time.process_time()
-        m = cl.mesh(sk, max_area=a, **kw)
+        m = cl.mesh(sk, preset, max_area=a, **kw)
         best = min(best, time.process_time() - t)
     return m, best
 
@@ -181,7 +184,7 @@ def run(n_target, names, repeat):
     a = area / n_target  # gmsh's triangles at side h come out near this mean area
     h = math.sqrt(4.0 * a / math.sqrt(3.0))  # the equilateral triangle of area a
     for name in names:  # warm (compilation, cache loading): a coarse mesh each
-        cl.mesh(sk, max_area=50 * a, **CANDIDATES[name])
+        _ours(sk, 50 * a, CANDIDATES[name], 1)
     gp, gt, g_cpu = gmsh_plate(face, h)
     g_err = poisson_l2_error(gp, gt)
     g_eN = g_err * len(gt)
@@ -210,9 +213,11 @@ def run(n_target, names, repeat):
 
 def _inputs():
     """name -> (PRCC, Triangle input dict or None)."""
-    from .. import demo
-    from .refine import _ours_prcc, _straight_inputs
     import triangle
+
+    from .. import demo
+    from ..io.poly import from_triangle
+    from .refine import _straight_inputs
 
     out = {}
     straight = _straight_inputs()
@@ -222,7 +227,7 @@ def _inputs():
         except Exception:  # pragma: no cover - a data file missing from this triangle build
             pass
     for name, d in straight.items():
-        out[name] = (_ours_prcc(d), d)
+        out[name] = (from_triangle(d), d)
     out["Figure 4 tangency"] = (demo.tangent_curves(), None)
     out["NACA 2412 in a box"] = (demo.naca4("2412"), None)
     return out
@@ -241,7 +246,7 @@ def bench_inputs():
     print(f"{'input':26s} {'proven':>8s} {'quality':>8s} {'Tri -q30':>8s}  {'min angle outside zones':>24s}  verify")
     for name, (prcc, d) in _inputs().items():
         try:
-            refine(prcc, Options(max_points=100))
+            refine(prcc, Options.preset("proven", max_points=100))
         except GeometryError as exc:  # e.g. box.poly: segments enclose no region for us
             print(f"{name:26s} refused as input: {str(exc)[:70]}")
             continue
@@ -250,8 +255,8 @@ def bench_inputs():
         res = {}
         for key, kw in (("proven", {}), ("quality", quality)):
             t = time.process_time()
-            try:
-                m = refine(prcc, Options(**kw))
+            try:  # the driver itself: no fallback
+                m = refine(prcc, Options.preset("proven", **kw))
                 out = _outside_balls(m)
                 ang = min_angles(m.points, m.triangles)
                 res[key] = (m.n_points, float(ang[out].min()) if out.any() else float("nan"),
@@ -271,7 +276,8 @@ def bench_inputs():
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench quality", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", default=",".join(CANDIDATES), help="candidates, comma-separated")
+    ap.add_argument("--only", default=",".join(n for n in CANDIDATES if n != "default"),
+                    help=f"candidates, comma-separated, of {', '.join(CANDIDATES)}")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--large", action="store_true", help="also ~1M triangles (minutes)")
     ap.add_argument("--inputs", action="store_true",
