@@ -291,7 +291,7 @@ class Options:
 PRESETS = {
     "quality": {},  # the field defaults above
     "proven": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "offcenter", "offcenter_angle": None,
-               "smooth": 0, "odt": 0, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
+               "smooth": 0, "odt": 0, "curve_size": None, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
                "split": "bisector", "fallback": None},
     "lean": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "optimal", "offcenter_angle": None,
              "smooth": 0, "coarsen": 3, "lop_angle": 60.0, "ball_arcs": False,

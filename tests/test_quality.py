@@ -69,7 +69,7 @@ def test_quality_settings_on_cad_faces(face, area):
     assert min_angles(m.points, m.triangles)[out].min() >= 30.0 - 1e-9
     side = math.sqrt(4.0 * area / math.sqrt(3.0))
     assert _curve_edge_lengths(m).max() <= QUALITY["curve_size"] * side * (1 + 1e-9)
-    plain = cl.mesh(src, max_area=area, min_angle=QUALITY["min_angle"])
+    plain = cl.mesh(src, max_area=area, min_angle=QUALITY["min_angle"], odt=0, curve_size=None)
     assert _curve_edge_lengths(plain).max() > side  # so the bound above did something
     assert area_cv(m.points, m.triangles) < 0.75 * area_cv(plain.points, plain.triangles)
 
@@ -79,7 +79,7 @@ def test_odt_moves_points_and_keeps_the_area_bound_and_kappa():
     keep kappa and the area bound; the triangle areas come out more even."""
     box = [Line((0, 0), (2, 0)), Line((2, 0), (2, 1)), Line((2, 1), (0, 1)), Line((0, 1), (0, 0))]
     g = PRCC.from_faces([[box, [CircleArc((0.7, 0.5), 0.25, 0, 2 * math.pi)]]])
-    plain = cl.mesh(g, max_area=2e-3, min_angle=30)
+    plain = cl.mesh(g, max_area=2e-3, min_angle=30, odt=0)
     even = cl.mesh(g, max_area=2e-3, min_angle=30, odt=3)
     assert even.verify().ok
     assert min_angles(even.points, even.triangles).min() >= 30.0 - 1e-9
@@ -111,7 +111,7 @@ def test_curve_size_follows_a_size_function():
     """With size(x, y), every curve edge is at most curve_size times the size along it (linear
     size on straight sides: the least of it over each piece is at one of its ends)."""
     size = lambda x, y: 0.03 + 0.1 * x  # noqa: E731
-    m = cl.mesh(shapely.box(0, 0, 1, 1), size=size, curve_size=0.8)
+    m = cl.mesh(shapely.box(0, 0, 1, 1), size=size, curve_size=0.8, odt=0)
     mid = 0.5 * (m.points[m.edges[:, 0]] + m.points[m.edges[:, 1]])
     ell = _curve_edge_lengths(m)
     assert (ell <= 0.8 * size(mid[:, 0], mid[:, 1]) * (1 + 1e-9) + 0.5 * 0.1 * ell).all()
