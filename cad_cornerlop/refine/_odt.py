@@ -47,7 +47,7 @@ def _odt_point(xy, link, n, ox, oy):
             return ox, oy
         a2 = ax * ax + ay * ay
         b2 = bx * bx + by * by
-        # circumcentre relative to v, times d; weighted by |T| = d / 4: sum d * c / 4 ...
+        # the circumcentre relative to v is (by a2 - ay b2, ax b2 - bx a2) / d, |T| = d / 4
         sx += 0.25 * (by * a2 - ay * b2)
         sy += 0.25 * (ax * b2 - bx * a2)
         sw += 0.25 * d
@@ -115,9 +115,10 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
               sin2_floor, slide, sc, sta, stb, ckind, coff, cdata, cmaxlen2, nc_real, tmask,
               keep):
     """One Gauss-Seidel sweep of ODT steps over the Steiner points ``todo`` (see the module
-    docstring; in the order of their triangle slots, which keeps the sweep's memory accesses
-    near each other); with ``slide``, points inside a curve even their curve edges. Every
-    triangle slot a move or a flip rewrote is set in ``tmask``. Returns how many moved, as
+    docstring); with ``slide``, points inside a curve even their curve edges. A free point
+    whose ODT step is shorter than 1/100 of its shortest spoke stays. The points that moved go
+    to ``keep[:moved]``, every triangle slot a move or a flip rewrote is set in ``tmask``.
+    Returns how many moved, as
     ``-moved - 1`` if a flip cascade outgrew its stack (then :func:`._smooth.repair_all` must
     run before anything else uses the triangulation)."""
     link = np.empty(64, np.int64)
