@@ -85,7 +85,7 @@ def _constant_size(h, x, y):
 @dataclass(frozen=True)
 class Options:
     min_angle: float = _opt(
-        PROVEN_MIN_ANGLE,
+        30.0,
         "kappa, in degrees: triangles with a smaller angle are split (rule 13). The proof "
         "covers up to arcsin(1/(2 sqrt 2)) ~ 20.7 deg (:data:`PROVEN_MIN_ANGLE`); larger values "
         "usually work but may end at ``max_points``, and the triangles next to lopped corners "
@@ -113,7 +113,7 @@ class Options:
                                 help="largest edge length on the boundary curves, or on input "
                                      "curve CURVE (an index; repeatable)"))
     curve_size: float | None = _opt(
-        None,
+        1.0,
         "With a size bound (``max_area``, ``region_max_area``, ``size``): the mesh edges on "
         "every curve at most this many times the side of the equilateral triangle at the "
         "smallest bound next to the curve, as gmsh meshes its curves at the target size first. "
@@ -156,7 +156,7 @@ class Options:
         "raise their smallest angle, the mesh is kept Delaunay, and rules 11-13 repair it.",
         flag=dict(type=int, metavar="N", help="sweeps of angle smoothing after the refinement"))
     odt: int = _opt(
-        0,
+        3,
         "Sweeps of size-evening smoothing after the refinement (and ``coarsen``, before "
         "``smooth``; 0: none): each Steiner point moves to the area-weighted mean of its star's "
         "circumcentres (Chen and Xu's optimal Delaunay triangulation step), each point inside a "
@@ -289,13 +289,16 @@ class Options:
 
 #: Preset name to the fields it sets (the rest are the defaults above).
 PRESETS = {
-    "quality": {},  # the field defaults above
+    # the field defaults above: kappa 30, three ODT sweeps, curve edges at the target size
+    # (bench quality: P1 error x triangles 0.975 of gmsh's at 10k triangles on the CAD plate,
+    # 1.027 at 1M; 1.31 with the proven settings)
+    "quality": {},
     "proven": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "offcenter", "offcenter_angle": None,
-               "smooth": 0, "odt": 0, "curve_size": None, "coarsen": 0, "lop_angle": 90.0, "ball_arcs": False,
-               "split": "bisector", "fallback": None},
+               "smooth": 0, "odt": 0, "curve_size": None, "coarsen": 0, "lop_angle": 90.0,
+               "ball_arcs": False, "split": "bisector", "fallback": None},
     "lean": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "optimal", "offcenter_angle": None,
-             "smooth": 0, "coarsen": 3, "lop_angle": 60.0, "ball_arcs": False,
-             "split": "bisector", "fallback": "proven"},
+             "smooth": 0, "odt": 0, "curve_size": None, "coarsen": 3, "lop_angle": 60.0,
+             "ball_arcs": False, "split": "bisector", "fallback": "proven"},
 }
 
 #: The preset ``mesh()`` uses when no options are given.
@@ -303,8 +306,8 @@ DEFAULT_PRESET = "quality"
 
 #: The fields a preset's quality rules are made of: a fallback replaces these, keeping the size
 #: options (max_area, size, max_edge, max_deflection, ...) and the point cap.
-QUALITY_FIELDS = ("min_angle", "steiner", "offcenter_angle", "smooth", "odt", "coarsen",
-                  "lop_angle", "ball_arcs", "split")
+QUALITY_FIELDS = ("min_angle", "steiner", "offcenter_angle", "smooth", "odt", "curve_size",
+                  "coarsen", "lop_angle", "ball_arcs", "split")
 
 
 def _same(a, b) -> bool:

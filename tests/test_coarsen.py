@@ -271,9 +271,9 @@ def test_one_pass_only_removes_and_collapses_and_more_passes_remove_more():
     or, for each edge collapse, at the midpoint of two points it put; three passes (smoothing
     between) leave fewer points still."""
     prcc = from_triangle(square_with_polygon_hole())
-    plain = refine(prcc, Options(min_angle=30))
-    one = refine(prcc, Options(min_angle=30, coarsen=1))
-    three = refine(prcc, Options(min_angle=30, coarsen=3))
+    plain = refine(prcc, Options.preset("proven", min_angle=30))
+    one = refine(prcc, Options.preset("proven", min_angle=30, coarsen=1))
+    three = refine(prcc, Options.preset("proven", min_angle=30, coarsen=3))
     assert three.n_points < one.n_points < plain.n_points
     assert one.stats["coarsened"] == plain.n_points - one.n_points
     assert 0 < one.stats["collapsed"] < one.stats["coarsened"]

@@ -516,12 +516,12 @@ def test_offcenters_aimed_higher_leave_fewer_triangles_just_above_kappa():
     triangles end between 34 and 38 degrees (what smoothing must lift); kappa and every
     guarantee hold, and with smoothing the mesh reaches 37 degrees."""
     plate = shapely.box(0, 0, 2, 1).difference(shapely.Point(0.7, 0.5).buffer(0.25, 64))
-    plain = cl.mesh(plate, min_angle=34, max_area=5e-4)
-    aimed = cl.mesh(plate, min_angle=34, max_area=5e-4, offcenter_angle=42)
+    plain = cl.mesh(plate, "proven", min_angle=34, max_area=5e-4)
+    aimed = cl.mesh(plate, "proven", min_angle=34, max_area=5e-4, offcenter_angle=42)
     _assert_no_small_angle(aimed, 34)
     assert _areas(aimed).max() <= 5e-4
     assert _share_below(aimed, 38) < 0.75 * _share_below(plain, 38)
-    smooth = cl.mesh(plate, min_angle=34, max_area=5e-4, offcenter_angle=42, smooth=6)
+    smooth = cl.mesh(plate, "proven", min_angle=34, max_area=5e-4, offcenter_angle=42, smooth=6)
     assert smooth.angles().min() > 37.0
 
 

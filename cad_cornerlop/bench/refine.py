@@ -4,10 +4,11 @@
 
 - counts: points at the same minimum angle (20.7 and 30 degrees, no size limit) on straight
   inputs, ours (Algorithm 1, coarsen, lop_angle=60, optimal points, all three) / Triangle's
-  (-q and -D; Triangle uses off-centres, so do we by default);
+  (-q and -D; Triangle uses off-centres, so does the proven preset that these rows use);
 - square: a unit square with a 256-gon hole at max_area 1e-6 (~1.4M triangles), time ratio;
-- gmsh: a CAD plate with arcs at ~1M triangles, ours (default, min_angle=33, the quality
-  settings, one coarsening pass) vs gmsh's Frontal-Delaunay (algorithm 6), time per triangle
+- gmsh: a CAD plate with arcs at ~1M triangles, ours (the proven preset, the default "quality"
+  preset, proven with min_angle=33, the best-angle settings, one coarsening pass) vs gmsh's
+  Frontal-Delaunay (algorithm 6), time per triangle
   and the minimum angle of each;
 - scaling: time from 1e4 to 1e6 triangles (ours and Triangle's) on the square with the hole.
 
@@ -67,14 +68,23 @@ def _straight_inputs():
     return out
 
 
-#: The configurations the count benchmark runs: name -> mesh options.
+#: The configurations the count benchmark runs: name -> mesh options on top of the "proven"
+#: preset (a "preset" key: on top of that preset instead).
 COUNT_CONFIGS = {
     "ours": {},  # Algorithm 1 as analysed
     "coarsen": dict(coarsen=True),
     "lop60": dict(lop_angle=60.0),
     "optimal": dict(steiner="optimal"),
     "lean": dict(lop_angle=60.0, steiner="optimal", coarsen=True),
+    "quality": dict(preset="quality"),  # the default preset (kappa 30, ODT) at the row's angle
 }
+
+
+def _count_options(kw, kappa):
+    from ..options import Options
+
+    kw = dict(kw)
+    return Options.preset(kw.pop("preset", "proven"), min_angle=kappa, **kw)
 
 
 def _below(points, tri, kappa):
@@ -135,7 +145,7 @@ def bench_counts(repeat):
         prcc = from_triangle(d)
         tin = {k: d[k] for k in ("vertices", "segments", "holes") if k in d and len(d[k])}
         for q in (PROVEN, 30.0):
-            counts = {n: refine(prcc, Options(min_angle=q, **kw)).n_points for n, kw in COUNT_CONFIGS.items()}
+            counts = {n: refine(prcc, _count_options(kw, q)).n_points for n, kw in COUNT_CONFIGS.items()}
             r = triangle.triangulate(tin, f"pq{q:.4f}")
             rd = triangle.triangulate(tin, f"pDq{q:.4f}")
             nt, nd = len(r["vertices"]), len(rd["vertices"])
@@ -172,8 +182,8 @@ def bench_arcs(repeat):
             cases[name] = from_triangle(d)
     print(f"{'input':20s} {'points':>7s} {'with arcs':>9s} {'max angle':>9s} {'with arcs':>9s}")
     for name, prcc in cases.items():
-        m0 = refine(prcc, Options())
-        m1 = refine(prcc, Options(ball_arcs=True))
+        m0 = refine(prcc, Options.preset("proven"))
+        m1 = refine(prcc, Options.preset("proven", ball_arcs=True))
         print(f"{name:20s} {m0.n_points:7d} {m1.n_points:9d} {max_angle_near_balls(m0):9.2f} "
               f"{max_angle_near_balls(m1):9.2f}")
 
@@ -201,8 +211,8 @@ def bench_square(repeat, area=1e-6):
 
     d = square_with_polygon_hole()
     prcc = from_triangle(d)
-    refine(prcc, Options(max_area=1e-3))  # warm (compilation)
-    t_ours, m = _best(lambda: refine(prcc, Options(max_area=area)), repeat)
+    refine(prcc, Options.preset("proven", max_area=1e-3))  # warm (compilation)
+    t_ours, m = _best(lambda: refine(prcc, Options.preset("proven", max_area=area)), repeat)
     t_tri, r = _best(lambda: triangle.triangulate(d, f"pq{PROVEN:.4f}a{area:.12f}"), repeat)
     print(f"\n== square with a 256-gon hole, max_area {area:g} ==")
     print(f"ours     {t_ours:7.3f} s  {m.n_triangles:9d} triangles  {m.n_points:8d} points  min angle {m.angles().min():.2f}")
@@ -221,13 +231,13 @@ def bench_scaling(repeat):
     d = square_with_polygon_hole()
     prcc = from_triangle(d)
     area = 1 - math.pi * 0.25 ** 2
-    refine(prcc, Options(max_area=1e-3))  # warm (compilation, cache loading)
+    refine(prcc, Options.preset("proven", max_area=1e-3))  # warm (compilation, cache loading)
     print("\n== scaling (square with 256-gon hole) ==")
     print(f"{'triangles':>10s} {'ours s':>8s} {'us/tri':>7s} {'Triangle s':>10s} {'ratio':>6s}")
     for n in (1e4, 1e5, 1e6):
         a = 2.0 * area / n
         reps = repeat if n > 1e5 else 3 * repeat
-        t_ours, m = _best(lambda: refine(prcc, Options(max_area=a)), reps)
+        t_ours, m = _best(lambda: refine(prcc, Options.preset("proven", max_area=a)), reps)
         t_tri, _ = _best(lambda: triangle.triangulate(d, f"pq{PROVEN:.4f}a{a:.12f}"), reps)
         print(f"{m.n_triangles:10d} {t_ours:8.3f} {1e6 * t_ours / m.n_triangles:7.3f} {t_tri:10.3f} {t_ours / t_tri:6.3f}")
 
@@ -252,16 +262,17 @@ def bench_gmsh(repeat, n_target=1_000_000):
     area = face.Area()
     cl.mesh(sk, max_area=area / 200)  # warm
     a = 2.0 * area / n_target
-    t_ours, m = _best(lambda: cl.mesh(sk, max_area=a), repeat)
-    t_33, m33 = _best(lambda: cl.mesh(sk, max_area=a, min_angle=33.0), repeat)
+    t_ours, m = _best(lambda: cl.mesh(sk, "proven", max_area=a), repeat)
+    t_d, md = _best(lambda: cl.mesh(sk, max_area=a), repeat)  # the default preset, "quality"
+    t_33, m33 = _best(lambda: cl.mesh(sk, "proven", max_area=a, min_angle=33.0), repeat)
     # quality settings: gmsh's uniform boundary (every curve edge at most h), kappa 34,
     # off-centres aimed at 42 degrees and 6 sweeps of smoothing
     h_q = math.sqrt(4.0 * a / math.sqrt(3.0))
     n_curves = len(cl.to_prcc(sk)[0].curves)
-    t_q, mq = _best(lambda: cl.mesh(sk, max_area=a, min_angle=34.0, offcenter_angle=42.0, smooth=6,
+    t_q, mq = _best(lambda: cl.mesh(sk, "proven", max_area=a, min_angle=34.0, offcenter_angle=42.0, smooth=6,
                                     max_edge={c: h_q for c in range(n_curves)}), repeat)
     # fewer points for the same bounds: one coarsening pass (removals and edge collapses)
-    t_c, mc = _best(lambda: cl.mesh(sk, max_area=a, coarsen=1), repeat)
+    t_c, mc = _best(lambda: cl.mesh(sk, "proven", max_area=a, coarsen=1), repeat)
 
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "plate.brep")
@@ -288,19 +299,23 @@ def bench_gmsh(repeat, n_target=1_000_000):
         gmsh.finalize()
     print(f"\n== CAD plate with arcs, ~{n_target:.0e} triangles ==")
     print(f"ours  {t_ours:7.3f} s  {m.n_triangles:9d} triangles  {1e6 * t_ours / m.n_triangles:6.3f} us/tri  "
-          f"min angle {m.angles().min():.2f}")
+          f"min angle {m.angles().min():.2f}  (proven: Algorithm 1)")
+    print(f"ours  {t_d:7.3f} s  {md.n_triangles:9d} triangles  {1e6 * t_d / md.n_triangles:6.3f} us/tri  "
+          f"min angle {md.angles().min():.2f}  (the default: quality)")
     print(f"ours  {t_33:7.3f} s  {m33.n_triangles:9d} triangles  {1e6 * t_33 / m33.n_triangles:6.3f} us/tri  "
           f"min angle {m33.angles().min():.2f}  (min_angle=33)")
     print(f"ours  {t_q:7.3f} s  {mq.n_triangles:9d} triangles  {1e6 * t_q / mq.n_triangles:6.3f} us/tri  "
           f"min angle {mq.angles().min():.2f}  (min_angle=34, offcenter_angle=42, max_edge=h, smooth=6)")
     print(f"ours  {t_c:7.3f} s  {mc.n_triangles:9d} triangles  {1e6 * t_c / mc.n_triangles:6.3f} us/tri  "
           f"min angle {mc.angles().min():.2f}  (coarsen=1: {1 - mc.n_triangles / m.n_triangles:.1%} fewer "
-          f"triangles than the default, {t_c / t_ours:.1f}x its time)")
+          f"triangles than proven, {t_c / t_ours:.1f}x its time)")
     print(f"gmsh  {t_gmsh:7.3f} s  {len(tri):9d} triangles  {1e6 * t_gmsh / len(tri):6.3f} us/tri  "
           f"min angle {_min_angle(xyz, tri):.2f}")
     per = (t_gmsh / len(tri)) / (t_ours / m.n_triangles)
+    per_d = (t_gmsh / len(tri)) / (t_d / md.n_triangles)
     per_q = (t_gmsh / len(tri)) / (t_q / mq.n_triangles)
-    print(f"gmsh time per triangle / ours: {per:.1f}x (default), {per_q:.1f}x (quality settings)")
+    print(f"gmsh time per triangle / ours: {per:.1f}x (proven), {per_d:.1f}x (default), "
+          f"{per_q:.1f}x (best-angle settings)")
 
 
 def main(argv=None):
