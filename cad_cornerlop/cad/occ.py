@@ -282,7 +282,9 @@ def _contains(face, pnt):
 
 
 def _plane_of(face, k):
-    surf = BRepAdaptor_Surface(face)
+    # without the restriction to the face (False): its (u, v) bounds are not needed here, and
+    # computing them walks every edge's pcurve (0.5 s on a face with 6,400 holes)
+    surf = BRepAdaptor_Surface(face, False)
     if surf.GetType() != GeomAbs_Plane:
         raise CADError(f"face {k} is not planar (its surface is {surf.GetType().name[7:]}); only planar sketches can be meshed")
     pos = surf.Plane().Position()
