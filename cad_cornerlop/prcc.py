@@ -359,8 +359,9 @@ class PRCC:
             d = self.points[self.ends[lines, 1]] - self.points[self.ends[lines, 0]]
             ang[lines, 0] = np.arctan2(d[:, 1], d[:, 0])
             ang[lines, 1] = np.arctan2(-d[:, 1], -d[:, 0])
-        for c in np.flatnonzero(~self._is_line):
-            ang[c] = _direction_angles(self.curves[c])
+        curved = np.flatnonzero(~self._is_line)
+        if len(curved):
+            ang[curved] = _end_angles(self.curves, curved)
         ang = ang.ravel()
         vert = self.ends.ravel()
         order = np.lexsort((ang, vert))
@@ -580,6 +581,37 @@ def _pieces(curve, t):
     if type(curve) is CircleArc:
         return curve.pieces(t)
     return [curve.sub(a, b) for a, b in zip(t[:-1], t[1:])]
+
+
+def _end_angles(curves, which):
+    """``(len(which), 2)``: :func:`_direction_angles` of ``curves[c]`` for each ``c`` in ``which``.
+
+    Arcs and ellipses that keep ``PackedCurve``'s evaluators (the pre-split's tens of thousands
+    of pieces) in bulk: their derivatives at t0 and t1 in one compiled call (``points_at``, the
+    kernel ``PackedCurve.end_tangents`` calls), normalised and turned to angles as it does; the
+    others, and any with a vanishing derivative, one by one."""
+    from .curves.base import PackedCurve
+    from .curves._eval import ARC, ELLIPSE
+
+    sub = [curves[c] for c in which.tolist()]
+    bulk = packable(sub) & np.array([c.kind in (ARC, ELLIPSE) and type(c).end_tangents is PackedCurve.end_tangents
+                                     for c in sub], dtype=bool)
+    out = np.empty((len(sub), 2))
+    if bulk.any():
+        kind, off, data = pack([c for c, y in zip(sub, bulk) if y])
+        m = len(kind)
+        t = np.array([(c.t0, c.t1) for c, y in zip(sub, bulk) if y], dtype=np.float64).reshape(-1)
+        d = points_at(kind, off, data, np.repeat(np.arange(m, dtype=np.int64), 2), t, True).reshape(m, 2, 2)
+        n = np.hypot(d[..., 0], d[..., 1])
+        ok = (n > 0.0).all(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            d = d / n[..., None] * np.array([[1.0], [-1.0]])
+        idx = np.flatnonzero(bulk)
+        out[idx] = np.arctan2(d[..., 1], d[..., 0])
+        bulk[idx[~ok]] = False  # a vanishing derivative: the curve's own end_tangents
+    for i in np.flatnonzero(~bulk):
+        out[i] = _direction_angles(sub[i])
+    return out
 
 
 def _direction_angles(curve):
