@@ -171,8 +171,10 @@ def arrangement(points, curves, ends, is_line, polys):
             face_of[k] = f
             if -area[k] > 0 and ring_len[k] >= 3:
                 holes.setdefault(f, []).append(ring(k))
-    for f, hs in holes.items():
-        shells[f] = shapely.Polygon(ring(bounded[f]), hs)
+    for f, hs in holes.items():  # all holes of a face in one call (a plate has thousands)
+        ids = np.repeat(np.arange(len(hs)), [len(h) for h in hs])
+        rings = shapely.linearrings(np.concatenate(hs), indices=ids)
+        shells[f] = shapely.polygons(shapely.linearrings(ring(bounded[f])), holes=rings)
     faces = list(shapely.orient_polygons(shells)) if len(bounded) else []
     return faces, face_of[cycle[0::2]], face_of[cycle[1::2]]
 
