@@ -76,7 +76,7 @@ class CadInfo:
         return self._ids(objs, "face", lambda s: occ.match_faces(s, self.faces, occ.REL_TOL, self._face_alias))
 
     def _ids(self, objs, what, match):
-        out = []
+        out, seen = [], set()
         items = _items(objs)
         if not items:
             raise CADError(f"the {type(objs).__name__} selection holds no {what}s")
@@ -86,7 +86,10 @@ class CadInfo:
                 raise CADError(f"{label} holds no {what}s")
             if -1 in ids:
                 raise CADError(f"{label} is not a{'n' if what == 'edge' else ''} {what} of the sketch")
-            out.extend(i for i in ids if i not in out)
+            for i in ids:  # a set, not a scan of out per id (quadratic: 6,400 holes took 0.3 s)
+                if i not in seen:
+                    seen.add(i)
+                    out.append(i)
         return out
 
 
