@@ -72,8 +72,16 @@ def endpoints(curves, is_line):
         rec = np.array([curves[c]._record for c in li]).reshape(-1, 2, 2)
         t = np.array([(curves[c].t0, curves[c].t1) for c in li])[:, :, None]
         out[li] = (1.0 - t) * rec[:, :1] + t * rec[:, 1:]
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        out[c] = curve_xy(curves[c], [curves[c].t0, curves[c].t1])
+    cs = np.flatnonzero(~np.asarray(is_line, bool))
+    if len(cs):  # packed curves in one compiled call (the kernel of their point method)
+        sub = [curves[c] for c in cs.tolist()]
+        ok = packable(sub)
+        if ok.any():
+            kind, off, data = pack([x for x, y in zip(sub, ok) if y])
+            t = np.array([(x.t0, x.t1) for x, y in zip(sub, ok) if y], dtype=np.float64).reshape(-1)
+            out[cs[ok]] = points_at(kind, off, data, np.repeat(np.arange(len(kind)), 2), t, False).reshape(-1, 2, 2)
+        for c in cs[~ok].tolist():
+            out[c] = curve_xy(curves[c], [curves[c].t0, curves[c].t1])
     return out
 
 
@@ -84,6 +92,56 @@ def sample_params(curve, is_line):
     tv = float(curve.total_variation())
     n = int(np.clip(np.ceil(tv / 0.04) if np.isfinite(tv) else 4096, 16, 4096))
     return np.linspace(curve.t0, curve.t1, n + 1)
+
+
+def polylines(points, curves, ends, is_line):
+    """The broad-phase polylines ``[(params (k,), xy (k, 2)), ...]`` of the curves, ends exactly
+    on their points: a line's chord, else ``xy = curve_xy(curve, sample_params(curve))``.
+
+    Packed curves in bulk (one ``linspace`` computed for all of them as ``np.linspace`` does,
+    ``start + k * step`` with the last parameter ``stop`` itself; their points in one
+    ``points_at`` call), so the polylines are the same as curve by curve."""
+    nc = len(curves)
+    out = [None] * nc
+    pe = points[ends]
+    li = np.flatnonzero(is_line)
+    if len(li):
+        t = np.array([(curves[c].t0, curves[c].t1) for c in li.tolist()], dtype=np.float64).reshape(-1, 2)
+        for c, tc, xy in zip(li.tolist(), t, pe[li].copy()):
+            out[c] = (tc, xy)
+    cs = np.flatnonzero(~np.asarray(is_line, bool))
+    if not len(cs):
+        return out
+    sub = [curves[c] for c in cs.tolist()]
+    t0 = np.array([c.t0 for c in sub], dtype=np.float64)
+    t1 = np.array([c.t1 for c in sub], dtype=np.float64)
+    tv = np.array([float(c.total_variation()) for c in sub], dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        n = np.where(np.isfinite(tv), np.ceil(tv / 0.04), 4096.0)
+    n = np.clip(n, 16, 4096).astype(np.int64)
+    step = (t1 - t0) / n
+    bulk = packable(sub) & (step != 0.0)  # a zero step: np.linspace's denormal branch
+    if bulk.any():
+        b = np.flatnonzero(bulk)
+        m = n[b] + 1
+        first = np.cumsum(m) - m
+        k = np.arange(int(m.sum()), dtype=np.float64) - np.repeat(first, m)
+        which = np.repeat(np.arange(len(b)), m)
+        t = k * step[b][which] + t0[b][which]
+        t[first + m - 1] = t1[b]
+        kind, off, data = pack([sub[i] for i in b.tolist()])
+        xy = points_at(kind, off, data, which, t, False)
+        xy[first] = pe[cs[b], 0]
+        xy[first + m - 1] = pe[cs[b], 1]
+        for i, tc, xc in zip(b.tolist(), np.split(t, first[1:]), np.split(xy, first[1:])):
+            out[cs[i]] = (tc, xc)
+    for i in np.flatnonzero(~bulk).tolist():
+        c = cs[i]
+        t = sample_params(curves[c], False)
+        xy = curve_xy(curves[c], t)
+        xy[0], xy[-1] = pe[c]
+        out[c] = (t, xy)
+    return out
 
 
 class Segments(NamedTuple):
@@ -242,11 +300,14 @@ def check_points(points, tol):
 
 def check_curves(points, curves, ends, is_line, polys, tol, size, label):
     """Endpoints, finiteness, zero length; then Definition 1 (ii)-(iii) on the curves."""
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        t, xy = polys[c]
-        if not np.isfinite(xy).all():
-            k = int(np.flatnonzero(~np.isfinite(xy).all(axis=1))[0])
-            raise GeometryError(f"{label(c)} evaluates to non-finite coordinates at t={t[k]:.6g}", curves=(c,))
+    cs = np.flatnonzero(~np.asarray(is_line, bool))
+    cxy = np.concatenate([polys[c][1] for c in cs.tolist()]) if len(cs) else np.zeros((0, 2))
+    if not np.isfinite(cxy).all():  # name the first curve that is not finite
+        for c in cs.tolist():
+            t, xy = polys[c]
+            if not np.isfinite(xy).all():
+                k = int(np.flatnonzero(~np.isfinite(xy).all(axis=1))[0])
+                raise GeometryError(f"{label(c)} evaluates to non-finite coordinates at t={t[k]:.6g}", curves=(c,))
     if not curves:
         return
     raw = endpoints(curves, is_line)
@@ -259,8 +320,15 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
             f"{label(c)} {'ends' if side else 'starts'} at {_fmt(p)}, not at its point "
             f"{ends[c, side]} {_fmt(points[ends[c, side]])}", curves=(c,), location=p)
     length = np.linalg.norm(points[ends[:, 1]] - points[ends[:, 0]], axis=1)
-    for c in np.flatnonzero(~np.asarray(is_line, bool)):
-        length[c] = np.linalg.norm(np.diff(polys[c][1], axis=0), axis=1).sum()
+    if len(cs):  # each polyline's length in bulk; those near tol again as the sum it was
+        npts = np.array([len(polys[c][1]) for c in cs.tolist()])
+        d = np.diff(cxy, axis=0)
+        piece = np.hypot(d[:, 0], d[:, 1])
+        start = np.cumsum(npts) - npts
+        piece[start[1:] - 1] = 0.0  # from one polyline's last point to the next one's first
+        length[cs] = np.add.reduceat(piece, start)
+        for c in cs[length[cs] <= 2.0 * tol].tolist():
+            length[c] = np.linalg.norm(np.diff(polys[c][1], axis=0), axis=1).sum()
     if (length <= tol).any():
         c = int(np.flatnonzero(length <= tol)[0])
         p = polys[c][1][0]

@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 from . import _prcc_regions as _reg
 from . import _prcc_validate as _val
 from .curves import CircleArc, Line, pack_curves
+from .curves.arc import fill_bboxes
 from .curves._many import pack, packable, points_at
 from .errors import GeometryError, InputError
 
@@ -323,16 +324,7 @@ class PRCC:
     def _polylines(self):
         """Broad-phase polylines ``[(params (k,), xy (k, 2)), ...]``, ends exactly on points."""
         if self._polys is None:
-            self._polys = []
-            pe = self.points[self.ends]
-            for c, curve in enumerate(self.curves):
-                if self._is_line[c]:
-                    self._polys.append((np.array([curve.t0, curve.t1]), pe[c].copy()))
-                    continue
-                t = _val.sample_params(curve, False)
-                xy = _val.curve_xy(curve, t)
-                xy[0], xy[-1] = pe[c]
-                self._polys.append((t, xy))
+            self._polys = _val.polylines(self.points, self.curves, self.ends, self._is_line)
         return self._polys
 
     # ------------------------------------------------------------------ queries
@@ -433,6 +425,7 @@ class PRCC:
     def bbox(self):
         """``(xmin, ymin, xmax, ymax)`` of the points and the curves' enclosing boxes."""
         boxes = [tuple(self.points.min(axis=0)) + tuple(self.points.max(axis=0))] if len(self.points) else []
+        fill_bboxes(self.curves)
         boxes += [c.bbox() for c, line in zip(self.curves, self._is_line) if not line]
         b = np.array(boxes, dtype=np.float64)
         return (float(b[:, 0].min()), float(b[:, 1].min()), float(b[:, 2].max()), float(b[:, 3].max()))
@@ -454,6 +447,7 @@ class PRCC:
 # ---------------------------------------------------------------------- helpers
 def _bbox_size(xy, curves):
     lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
+    fill_bboxes(curves)
     for a in xy:
         if len(a) and np.isfinite(a).all():
             lo, hi = np.minimum(lo, a.min(axis=0)), np.maximum(hi, a.max(axis=0))

@@ -67,6 +67,7 @@ from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shape
 from OCP.TopTools import TopTools_HSequenceOfShape, TopTools_IndexedMapOfShape
 
 from ..curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
+from ..curves.arc import fill_bboxes
 from ..errors import CADError
 from ._numbers import vector
 
@@ -671,9 +672,12 @@ def _split_at_points(pts, ptol, curves, ends):
 
     from .._prcc_validate import closest_to_point
 
-    boxes = [(*np.minimum(pts[a], pts[b]), *np.maximum(pts[a], pts[b])) if isinstance(c, Line)
-             else c.bbox() for c, (a, b) in zip(curves, ends)]
-    box = np.array(boxes, np.float64)
+    fill_bboxes(curves)  # the arcs' boxes in bulk (kept: the complex asks for them again)
+    is_line = np.array([isinstance(c, Line) for c in curves], dtype=bool)
+    box = np.empty((len(curves), 4))
+    pa, pb = pts[ends[is_line, 0]], pts[ends[is_line, 1]]
+    box[is_line] = np.concatenate([np.minimum(pa, pb), np.maximum(pa, pb)], axis=1)
+    box[~is_line] = np.array([c.bbox() for c, y in zip(curves, is_line) if not y], np.float64).reshape(-1, 4)
     pad = float(ptol.max(initial=0.0))
     tree = shapely.STRtree(shapely.points(pts))
     ci, pi = tree.query(shapely.box(box[:, 0] - pad, box[:, 1] - pad, box[:, 2] + pad, box[:, 3] + pad))

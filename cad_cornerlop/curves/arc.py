@@ -28,6 +28,44 @@ def conic_bbox(c, u, v, t0, t1):
     return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
 
+def conic_bboxes(c, u, v, t0, t1):
+    """``(m, 4)``: :func:`conic_bbox` of m conics at once (``c, u, v (m, 2)``, ``t0, t1 (m,)``),
+    the same numbers: the same candidate parameters (a conic with fewer axis extremes repeats
+    ``t0``), evaluated and padded by the same operations."""
+    c, u, v = (np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in (c, u, v))
+    t0, t1 = (np.asarray(a, dtype=np.float64).reshape(-1) for a in (t0, t1))
+    cols = [t0, t1]
+    for k in range(2):
+        ts0 = np.arctan2(v[:, k], u[:, k])
+        j0 = np.ceil((t0 - ts0) / math.pi)
+        j1 = np.floor((t1 - ts0) / math.pi)
+        nj = np.maximum(j1 - j0 + 1, 0)
+        for i in range(int(nj.max(initial=0))):
+            cols.append(np.where(i < nj, ts0 + (j0 + i) * math.pi, t0))
+    ts = np.clip(np.stack(cols, axis=1), t0[:, None], t1[:, None])
+    cs, sn = np.cos(ts), np.sin(ts)
+    out = np.empty((len(t0), 4))
+    pad = 8 * np.finfo(float).eps * (np.abs(c).max(axis=1) + np.hypot(u[:, 0], u[:, 1]) + np.hypot(v[:, 0], v[:, 1]))
+    for k in range(2):
+        pts = c[:, k:k + 1] + cs * u[:, k:k + 1] + sn * v[:, k:k + 1]
+        out[:, k] = pts.min(axis=1) - pad
+        out[:, k + 2] = pts.max(axis=1) + pad
+    return out
+
+
+def fill_bboxes(curves):
+    """Compute the boxes of the conic arcs among ``curves`` that have none yet, in bulk
+    (:func:`conic_bboxes`), and keep them as each would its own :meth:`_Conic.bbox`."""
+    todo = [x for x in curves if isinstance(x, _Conic) and x._bbox is None and type(x).bbox is _Conic.bbox]
+    if not todo:
+        return
+    box = conic_bboxes(np.array([x.center for x in todo]), np.array([x.u for x in todo]),
+                       np.array([x.v for x in todo]), np.array([x.t0 for x in todo]),
+                       np.array([x.t1 for x in todo]))
+    for x, b in zip(todo, box.tolist()):
+        x._bbox = tuple(b)
+
+
 class _Conic(PackedCurve):
     """Shared by circular and elliptic arcs: record cx cy ux uy vx vy."""
 
