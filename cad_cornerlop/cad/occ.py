@@ -368,6 +368,14 @@ class _Frame:
     def vector(self, v):
         return self.m @ _xyz(v)
 
+    def points(self, p):
+        """:meth:`point` of each row of ``p (n, 3)``: a stacked matmul, the same numbers."""
+        return np.matmul(self.m, (np.asarray(p, np.float64).reshape(-1, 3) - self.origin)[..., None])[..., 0]
+
+    def vectors(self, v):
+        """:meth:`vector` of each row of ``v (n, 3)``."""
+        return np.matmul(self.m, np.asarray(v, np.float64).reshape(-1, 3)[..., None])[..., 0]
+
 
 def edge_curve(edge, frame):
     """The exact 2D curve of a TopoDS edge in the sketch plane ``frame = (origin, xdir, ydir)``.
@@ -376,7 +384,36 @@ def edge_curve(edge, frame):
     line, which runs over [0, 1]); any other geometry becomes a :class:`PyCurve` over OCC's evaluator.
     """
     fr = frame if isinstance(frame, _Frame) else _Frame(frame)
-    ad = BRepAdaptor_Curve(edge)
+    return _adaptor_curve(BRepAdaptor_Curve(edge), fr)
+
+
+def _edge_curves(edges, fr):
+    """``(curves, adaptors)``: :func:`edge_curve` of each edge and its ``BRepAdaptor_Curve``;
+    circles (a plate's thousands of holes) projected and made in bulk, the same curves."""
+    curves, ads, circ = [], [], []
+    for i, e in enumerate(edges):
+        ad = BRepAdaptor_Curve(e)
+        ads.append(ad)
+        if ad.GetType() == GeomAbs_Circle:
+            g = ad.Circle()
+            p, x, y = g.Location(), g.XAxis().Direction(), g.YAxis().Direction()
+            circ.append((i, ad.FirstParameter(), ad.LastParameter(), g.Radius(), p.X(), p.Y(), p.Z(),
+                         x.X(), x.Y(), x.Z(), y.X(), y.Y(), y.Z()))
+            curves.append(None)
+        else:
+            curves.append(_adaptor_curve(ad, fr))
+    if circ:
+        d = np.array([x[1:] for x in circ], np.float64)
+        r = d[:, 2:3]
+        arcs = CircleArc.from_frames(fr.points(d[:, 3:6]), r * fr.vectors(d[:, 6:9]),
+                                     r * fr.vectors(d[:, 9:12]), d[:, 0], d[:, 1])
+        for x, arc in zip(circ, arcs):
+            curves[x[0]] = arc
+    return curves, ads
+
+
+def _adaptor_curve(ad, fr):
+    """:func:`edge_curve` of the edge of the adaptor ``ad``."""
     a, b = ad.FirstParameter(), ad.LastParameter()
     kind = ad.GetType()
     if kind == GeomAbs_Line:
@@ -567,11 +604,11 @@ def face_curves(faces, frame, size):
     floor = TOL_FLOOR * size
     cluster, ctol, vxy = _vertex_clusters(vmap, fr, floor)
     keep, curves, vend = [], {}, {}
-    for k, e in enumerate(raw):
-        if BRep_Tool.Degenerated_s(e):
-            continue
-        curves[k] = edge_curve(e, fr)
-        vend[k] = tuple(int(cluster[v]) for v in _end_vertices(e, vmap, k))
+    live = [k for k, e in enumerate(raw) if not BRep_Tool.Degenerated_s(e)]
+    for k, crv, ad in zip(live, *_edge_curves([raw[k] for k in live], fr)):
+        e = raw[k]
+        curves[k] = crv
+        vend[k] = tuple(int(cluster[v]) for v in _end_vertices(e, vmap, k, ad))
         if vend[k][0] == vend[k][1] and isinstance(curves[k], Line):
             continue  # a straight edge shorter than its vertices' tolerance: not a curve
         keep.append(k)
@@ -621,22 +658,22 @@ def face_curves(faces, frame, size):
         for end, c in enumerate(vend[k]):
             members[index[c]].append((k, end))
     pts = vxy[used].copy()
-    for i, mem in enumerate(members):
-        pts[i] = _place_point(pts[i], mem, curves)
-    out_curves, ends, gap = [], np.empty((len(corder), 2), np.int64), 0.0
-    for j, k in enumerate(corder):
-        crv = curves[k]
-        a, b = index[vend[k][0]], index[vend[k][1]]
-        ends[j] = a, b
-        for end, i in ((0, a), (1, b)):
-            g = float(np.hypot(*(crv.point(crv.t1 if end else crv.t0) - pts[i])))
-            allowed = ctol[vend[k][end]]
-            if not g <= allowed:
-                raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
-                               f"{g:.3g} from its vertex at {vector(pts[i])}, beyond the vertex "
-                               f"tolerance {allowed:.3g}: the face is not closed")
-            gap = max(gap, g)  # a line is moved by as much, the others stay that far off
-        out_curves.append(Line(pts[a], pts[b]) if isinstance(crv, Line) else crv)
+    for i in _placed_as_ends(pts, members, corder, curves):
+        pts[i] = _place_point(pts[i], members[i], curves)
+    ends = np.array([(index[vend[k][0]], index[vend[k][1]]) for k in corder], np.int64).reshape(-1, 2)
+    # every curve end within its vertex's tolerance of its point (in bulk)
+    g = np.hypot(*np.moveaxis(_curve_ends([curves[k] for k in corder]) - pts[ends], 2, 0))
+    allowed = np.array([(ctol[vend[k][0]], ctol[vend[k][1]]) for k in corder]).reshape(-1, 2)
+    bad = ~(g <= allowed)
+    if bad.any():
+        j, end = (int(x) for x in np.argwhere(bad)[0])
+        crv, i = curves[corder[j]], ends[j, end]
+        raise CADError(f"edge {j} ({type(crv).__name__}) {'ends' if end else 'starts'} "
+                       f"{g[j, end]:.3g} from its vertex at {vector(pts[i])}, beyond the vertex "
+                       f"tolerance {allowed[j, end]:.3g}: the face is not closed")
+    gap = float(g.max(initial=0.0))  # a line is moved by as much, the others stay that far off
+    out_curves = [Line(pts[a], pts[b]) if isinstance(curves[k], Line) else curves[k]
+                  for k, (a, b) in zip(corder, ends.tolist())]
     ptol = np.array([ctol[c] for c in used])
     out_curves, ends, piece_of, g2 = _split_at_points(pts, ptol, out_curves, ends)
     alias = [(raw[k], uid[rep[k]]) for k in keep]
@@ -713,6 +750,50 @@ def _split_at_points(pts, ptol, curves, ends):
             oends.append((a, b))
             piece_of.append(c)
     return out, np.array(oends, np.int64), np.array(piece_of, np.int64), gap
+
+
+def _curve_ends(curves):
+    """``(n, 2, 2)``: each curve's ``point(t0)``, ``point(t1)``; packed curves and lines in bulk
+    (:func:`~cad_cornerlop._prcc_validate.endpoints`, the same numbers), the others one by one."""
+    from .._prcc_validate import endpoints
+    from ..curves._many import packable
+
+    is_line = np.array([isinstance(c, Line) for c in curves], dtype=bool)
+    bulk = is_line | packable(curves)
+    out = np.empty((len(curves), 2, 2))
+    sel = np.flatnonzero(bulk)
+    out[sel] = endpoints([curves[c] for c in sel.tolist()], is_line[sel])
+    for c in np.flatnonzero(~bulk).tolist():
+        out[c] = curves[c].point(curves[c].t0), curves[c].point(curves[c].t1)
+    return out
+
+
+def _placed_as_ends(pts, members, corder, curves):
+    """Set ``pts[i]`` where :func:`_place_point` would take it as it is (the vertex and the ends
+    of its curves agree to rounding: almost always), in bulk; returns the others' indices.
+
+    Only a vertex's own curve ends are read, and :func:`_place_point` moves none but those, so
+    the bulk ends taken before any vertex is placed are the ones it would see."""
+    pos = {k: j for j, k in enumerate(corder)}
+    nm = np.array([len(m) for m in members], np.int64)
+    if not len(nm) or not nm.min() > 0:
+        return range(len(members))
+    flat = [(pos[k], e, 0 if isinstance(curves[k], Line) else 1) for mem in members for k, e in mem]
+    j, e, rigid = (np.array(x, np.int64) for x in zip(*flat))
+    ends = _curve_ends([curves[k] for k in corder])[j, e]
+    first = np.cumsum(nm) - nm
+    owner = np.repeat(np.arange(len(nm)), nm)
+    v = pts[owner]
+    scale = np.maximum.reduceat(np.abs(ends).max(axis=1), first) + np.abs(pts).max(axis=1) + 1e-300
+    spread = np.maximum(np.maximum.reduceat(np.abs(ends - v).max(axis=1), first),
+                        np.maximum.reduceat(np.abs(ends - ends[first][owner]).max(axis=1), first))
+    same = spread <= 8 * np.finfo(float).eps * scale
+    # the first end that cannot move (not a line), else the vertex itself
+    key = np.where(rigid == 1, np.arange(len(j)), len(j))
+    pick = np.minimum.reduceat(key, first)
+    take = same & (pick < len(j))
+    pts[take] = ends[pick[take]]
+    return np.flatnonzero(~same).tolist()
 
 
 def _place_point(v, members, curves):
@@ -801,9 +882,10 @@ def _vertex_clusters(vmap, fr, floor):
     return roots, ctol, xy
 
 
-def _end_vertices(edge, vmap, k):
-    """Indices (into ``vmap``) of the vertices at the edge's first and last parameter."""
-    ad = BRepAdaptor_Curve(edge)
+def _end_vertices(edge, vmap, k, ad=None):
+    """Indices (into ``vmap``) of the vertices at the edge's first and last parameter (``ad``:
+    the edge's ``BRepAdaptor_Curve`` if made already)."""
+    ad = BRepAdaptor_Curve(edge) if ad is None else ad
     a, b = ad.FirstParameter(), ad.LastParameter()
     found = []
     it = TopExp_Explorer(edge, TopAbs_VERTEX)

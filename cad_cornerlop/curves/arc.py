@@ -140,6 +140,29 @@ class CircleArc(_Conic):
         self.ccw = bool(self.u[0] * self.v[1] - self.u[1] * self.v[0] > 0)
         return self
 
+    @classmethod
+    def from_frames(cls, c, u, v, t0, t1):
+        """``[CircleArc.from_frame(c[i], u[i], v[i], t0[i], t1[i]) for i ...]`` (``c, u, v
+        (m, 2)``, ``t0, t1 (m,)``) at a fraction of the cost: the same arcs, the same checks
+        (any arc that fails one is made by ``from_frame``, which raises its error)."""
+        c, u, v = (np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in (c, u, v))
+        rec = np.concatenate([c, u, v], axis=1)
+        t0 = np.asarray(t0, dtype=np.float64).reshape(-1)
+        t1 = np.asarray(t1, dtype=np.float64).reshape(-1)
+        fine = np.isfinite(rec).all(axis=1) & np.isfinite(t0) & np.isfinite(t1) & (t0 < t1)
+        out = []
+        for i, (ux, uy, vx, vy), a, b in zip(range(len(rec)), rec[:, 2:].tolist(), t0.tolist(), t1.tolist()):
+            ru, rv = math.hypot(ux, uy), math.hypot(vx, vy)
+            if not (fine[i] and ru > 0.0 and rv > 0.0 and not abs(ru - rv) > FRAME_RTOL * ru
+                    and not abs(float(u[i] @ v[i])) > FRAME_RTOL * ru * rv):
+                out.append(cls.from_frame(c[i], u[i], v[i], a, b))  # raises the error
+                continue
+            self = cls.__new__(cls)
+            self.center, self.u, self.v, self._record = c[i], u[i], v[i], rec[i]
+            self.t0, self.t1, self.radius, self.ccw = a, b, ru, ux * vy - uy * vx > 0
+            out.append(self)
+        return out
+
     def total_variation(self, ta=None, tb=None):
         ta, tb = self._interval(ta, tb)
         return tb - ta
