@@ -113,8 +113,8 @@ class BoxGrid:
         self.hi = np.ascontiguousarray(hi, dtype=np.float64).reshape(-1, 2)
         m = len(self.lo)
         if m:
-            self.x0, self.y0 = self.lo.min(axis=0)
-            w, hgt = self.hi.max(axis=0) - (self.x0, self.y0)
+            self.x0, self.y0 = self.lo[:, 0].min(), self.lo[:, 1].min()  # by column: faster
+            w, hgt = np.array([self.hi[:, 0].max(), self.hi[:, 1].max()]) - (self.x0, self.y0)
             ext = np.max(self.hi - self.lo, axis=1)
             h = max(np.sqrt(w * hgt / m), float(np.median(ext)), 1e-300)
             self.h = float(h) if np.isfinite(h) else 1.0

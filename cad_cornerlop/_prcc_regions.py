@@ -142,7 +142,9 @@ def arrangement(points, curves, ends, is_line, polys):
     nxt_pt[ring_start + ring_len - 1] = ring_start
     # shoelace about a point of the model: on raw coordinates far from the origin (survey data
     # at 1.5e6) the products cancel and a small hole's orientation comes out at random
-    loc = xy - 0.5 * (xy.min(axis=0) + xy.max(axis=0))
+    lo = np.array([xy[:, 0].min(), xy[:, 1].min()])  # by column: the same, a fraction of the time
+    hi = np.array([xy[:, 0].max(), xy[:, 1].max()])
+    loc = xy - 0.5 * (lo + hi)
     area = 0.5 * np.bincount(ring_id, loc[:, 0] * loc[nxt_pt, 1] - loc[:, 1] * loc[nxt_pt, 0], len(cycles))
     ring = lambda k: xy[ring_start[k]:ring_start[k] + ring_len[k]]  # noqa: E731
     g = coo_matrix((np.ones(nc), (ends[:, 0], ends[:, 1])), shape=(len(points),) * 2)

@@ -180,14 +180,24 @@ def segments(curves, ends, is_line, polys):
         last = np.repeat(m - 1, m)
         k = np.arange(len(last)) - np.repeat(np.cumsum(m) - m, m)  # chord index along its curve
         a = np.repeat(np.cumsum(m + 1) - m - 1, m) + k  # its first point in xy
-        mid = points_on(curves, cs, [0.5 * (x[:-1] + x[1:]) for x in t])
+        tm = 0.5 * (ts[a] + ts[a + 1])  # each chord's middle parameter
+        sub = [curves[c] for c in cs.tolist()]
+        ok = packable(sub)
+        mid = np.empty((len(tm), 2))
+        fast = np.repeat(ok, m)
+        if fast.any():  # packed curves in one compiled call, as points_on
+            kind, off, data = pack([x for x, y in zip(sub, ok) if y])
+            mid[fast] = points_at(kind, off, data, np.repeat(np.cumsum(ok) - 1, m)[fast], tm[fast], False)
+        coff = np.cumsum(m) - m
+        for i in np.flatnonzero(~ok).tolist():
+            mid[coff[i]:coff[i] + m[i]] = curve_xy(sub[i], tm[coff[i]:coff[i] + m[i]])
         sag = 2.0 * _point_seg(mid, xy[a], xy[a + 1])[0] + 1e-12 * np.linalg.norm(xy[a + 1] - xy[a], axis=1)
         va = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
         vb = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
         for f, v in zip(Segments._fields, (xy[a], xy[a + 1], np.repeat(cs, m), ts[a], ts[a + 1], sag,
                                             va, vb, k, last)):
             parts[f].append(v)
-    return Segments(*(np.concatenate(parts[f]) for f in Segments._fields))
+    return Segments(*(parts[f][0] if len(parts[f]) == 1 else np.concatenate(parts[f]) for f in Segments._fields))
 
 
 def _point_seg(p, a, b):
