@@ -1,0 +1,69 @@
+"""The bulk (vectorised) set-up paths give the same numbers as the per-curve ones they replace.
+
+Issue 13: thousands of curves are set up in bulk (boxes, frames, end angles, polylines); the
+mesh depends on these numbers bit for bit, so each bulk path is compared with the per-curve
+computation on random arcs and ellipses (wide ranges of centres, radii and parameters).
+"""
+
+import numpy as np
+import pytest
+
+from cad_cornerlop import _prcc_validate as val
+from cad_cornerlop import prcc as prcc_mod
+from cad_cornerlop.curves import CircleArc, EllipseArc, Line, Nurbs
+from cad_cornerlop.curves.arc import conic_bbox, conic_bboxes, fill_bboxes
+from cad_cornerlop.errors import GeometryError
+
+
+def _random_conics(n, seed=7):
+    rng = np.random.default_rng(seed)
+    c = rng.normal(size=(n, 2)) * 10.0 ** rng.uniform(-3, 5, size=(n, 1))
+    u, v = rng.normal(size=(n, 2)), rng.normal(size=(n, 2))
+    t0 = rng.uniform(-40, 40, n)
+    t1 = t0 + 10.0 ** rng.uniform(-8, np.log10(2 * np.pi), n)
+    t0[:20], t1[:20] = 0.0, 2 * np.pi  # full circles: two extremes per axis
+    return c, u, v, t0, t1
+
+
+def test_conic_bboxes_are_conic_bbox():
+    c, u, v, t0, t1 = _random_conics(3000)
+    ref = np.array([conic_bbox(c[i], u[i], v[i], t0[i], t1[i]) for i in range(len(t0))])
+    assert np.array_equal(conic_bboxes(c, u, v, t0, t1), ref)
+    arcs = [EllipseArc(c[i], u[i], v[i], t0[i], t1[i]) for i in range(200)]
+    fill_bboxes(arcs)
+    assert [a._bbox for a in arcs] == [tuple(r) for r in ref[:200].tolist()]
+
+
+def test_from_frames_is_from_frame():
+    c, u, _, t0, t1 = _random_conics(500)
+    v = np.stack([-u[:, 1], u[:, 0]], axis=1) * np.where(np.arange(500) % 2, 1.0, -1.0)[:, None]
+    bulk = CircleArc.from_frames(c, u, v, t0, t1)
+    for i, b in enumerate(bulk):
+        a = CircleArc.from_frame(c[i], u[i], v[i], t0[i], t1[i])
+        for name in ("center", "u", "v", "_record"):
+            assert np.array_equal(getattr(a, name), getattr(b, name))
+        assert (a.t0, a.t1, a.radius, a.ccw) == (b.t0, b.t1, b.radius, b.ccw)
+    with pytest.raises(GeometryError, match="not perpendicular"):
+        CircleArc.from_frames(c[:3], u[:3], u[:3] + v[:3], t0[:3], t1[:3])
+
+
+def test_end_angles_and_polylines_are_per_curve():
+    c, u, v, t0, t1 = _random_conics(1000)
+    curves = []
+    for i in range(len(t0)):
+        curves.append(EllipseArc(c[i], u[i], v[i], t0[i], t1[i]))
+        curves.append(CircleArc(c[i], 0.1 + abs(u[i, 0]), t0[i], t1[i], ccw=bool(i % 2)))
+        curves.append(Line(c[i], c[i] + u[i]))
+    curves.append(Nurbs(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]]), np.array([0, 0, 0, 1, 1, 1.0]), 2))
+    which = np.arange(len(curves))
+    ref = np.array([prcc_mod._direction_angles(x) for x in curves])
+    assert np.array_equal(prcc_mod._end_angles(curves, which), ref)
+    is_line = np.array([isinstance(x, Line) for x in curves])
+    points = val.endpoints(curves, is_line).reshape(-1, 2)
+    ends = np.arange(len(points)).reshape(-1, 2)
+    got = val.polylines(points, curves, ends, is_line)
+    for k, x in enumerate(curves):
+        t = np.array([x.t0, x.t1]) if is_line[k] else val.sample_params(x, False)
+        xy = points[ends[k]] if is_line[k] else val.curve_xy(x, t)
+        xy[0], xy[-1] = points[ends[k]]
+        assert np.array_equal(got[k][0], t) and np.array_equal(got[k][1], xy)
