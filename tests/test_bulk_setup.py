@@ -67,3 +67,34 @@ def test_end_angles_and_polylines_are_per_curve():
         xy = points[ends[k]] if is_line[k] else val.curve_xy(x, t)
         xy[0], xy[-1] = points[ends[k]]
         assert np.array_equal(got[k][0], t) and np.array_equal(got[k][1], xy)
+
+
+def _outer(sketch):
+    from OCP.BRepTools import BRepTools
+    from OCP.TopAbs import TopAbs_EDGE, TopAbs_WIRE
+    from OCP.TopExp import TopExp
+    from OCP.TopTools import TopTools_IndexedMapOfShape
+
+    from cad_cornerlop.cad import _shapes, occ
+
+    face = occ.collect_faces(_shapes(sketch))[0]
+    fr = occ._Frame(occ.sketch_frame(face))
+    emap = TopTools_IndexedMapOfShape()
+    TopExp.MapShapes_s(face, TopAbs_EDGE, emap)
+    curves, _ = occ._edge_curves([occ.TopoDS.Edge_s(emap.FindKey(i)) for i in range(1, emap.Size() + 1)], fr)
+    wires = occ.subshapes(face, TopAbs_WIRE)
+    fast = occ._outer_wire(face, wires, emap, dict(enumerate(curves)), fr, 1e-6 * occ.model_size([face]))
+    return fast, BRepTools.OuterWire_s(face)
+
+
+def test_outer_wire_is_occs_or_left_to_occ():
+    cq = pytest.importorskip("cadquery")
+    certain = [cq.Sketch().rect(10, 10).rarray(1.5, 1.5, 5, 5).circle(0.3, mode="s").reset(),
+               cq.Sketch().ellipse(3, 1).push([(0.5, 0)]).circle(0.4, mode="s").reset(),
+               cq.Sketch().circle(5).push([(1, 1)]).slot(2, 0.5, angle=30, mode="s").reset()]
+    for sk in certain:
+        fast, occ_outer = _outer(sk)
+        assert fast is not None and fast.IsSame(occ_outer) and fast.Orientation() == occ_outer.Orientation()
+    # a hole reaching the outer loop's extreme within the margin: OCC is asked
+    fast, _ = _outer(cq.Sketch().rect(4, 4).rect(3.999999, 1, mode="s").reset())
+    assert fast is None

@@ -67,7 +67,8 @@ from OCP.TopoDS import TopoDS, TopoDS_Compound, TopoDS_Iterator, TopoDS_Shape
 from OCP.TopTools import TopTools_HSequenceOfShape, TopTools_IndexedMapOfShape
 
 from ..curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
-from ..curves.arc import fill_bboxes
+from ..curves.arc import conic_bboxes, fill_bboxes
+from ..curves.base import PackedCurve
 from ..errors import CADError
 from ._numbers import vector
 
@@ -646,7 +647,7 @@ def face_curves(faces, frame, size):
     # curves in the order the faces' wires run (points in the order the curves' ends come), as
     # loops are usually traced: the refinement's order, hence the mesh, is that of a sketch
     # drawn edge after edge; edges no wire explorer reaches (a wire of several loops) last
-    corder = _wire_order(faces, emap, rep, uniq)
+    corder = _wire_order(faces, emap, rep, uniq, curves, fr, max(1e-6 * size, 100.0 * float(ctol.max(initial=0.0))))
     used, index = [], {}
     for k in corder:
         for c in vend[k]:
@@ -682,13 +683,17 @@ def face_curves(faces, frame, size):
                    src, [raw[k] for k in uniq], alias, max(gap, g2))
 
 
-def _wire_order(faces, emap, rep, uniq):
+def _wire_order(faces, emap, rep, uniq, curves=None, fr=None, margin=None):
     """The unique edges (their representatives in ``uniq``) in the order ``BRepTools_WireExplorer``
-    meets them, face by face, outer wire first; those it does not reach after, in map order."""
+    meets them, face by face, outer wire first (``BRepTools::OuterWire``'s, see
+    :func:`_outer_wire`); those it does not reach after, in map order."""
     order, seen = [], set()
     for f in faces:
-        outer = BRepTools.OuterWire_s(f)
-        for w in [outer] + [w for w in subshapes(f, TopAbs_WIRE) if not w.IsSame(outer)]:
+        wires = subshapes(f, TopAbs_WIRE)
+        outer = None if curves is None else _outer_wire(f, wires, emap, curves, fr, margin)
+        if outer is None:
+            outer = BRepTools.OuterWire_s(f)
+        for w in [outer] + [w for w in wires if not w.IsSame(outer)]:
             exp = BRepTools_WireExplorer(w, f)
             while exp.More():
                 k = rep.get(emap.FindIndex(exp.Current()) - 1)
@@ -697,6 +702,68 @@ def _wire_order(faces, emap, rep, uniq):
                     seen.add(k)
                     order.append(k)
     return order + [k for k in uniq if k not in seen]
+
+
+def _outer_wire(face, wires, emap, curves, fr, margin):
+    """The wire ``BRepTools::OuterWire`` gives, where it is certain without asking OCC (which
+    bounds every edge's pcurve: 0.5 s on a face with 6,400 holes), else ``None``.
+
+    OCC takes the explorer's first wire, then any later one whose (u, v) box contains the
+    current one's. So the wire whose box contains every other wire's box, strictly, is the one
+    it finds. Here the boxes are in the plane's own (u, v) frame, from the exact curves: the
+    arc's box for the candidate (OCC's box encloses it), each other wire's curves' full conic
+    (or segment) box, which encloses whatever box OCC computes for them; strictly means by
+    ``margin`` on all four sides. Faces with other curves than lines and conics: ``None``."""
+    if len(wires) == 1:
+        return wires[0]
+    pos = BRepAdaptor_Surface(face, False).Plane().Position()
+    X, Y, L = (_xyz(q) for q in (pos.XDirection(), pos.YDirection(), pos.Location()))
+    A = np.array([[fr.xdir @ X, fr.ydir @ X], [fr.xdir @ Y, fr.ydir @ Y]])
+    b = np.array([(fr.origin - L) @ X, (fr.origin - L) @ Y])
+    wid, seg, con = [], [], []  # per curve: its wire, and (wire, ends) / (wire, conic) records
+    for i, w in enumerate(wires):
+        ex, n = TopExp_Explorer(w, TopAbs_EDGE), 0
+        while ex.More():
+            c = curves.get(emap.FindIndex(ex.Current()) - 1)
+            ex.Next()
+            if c is None:
+                continue
+            n += 1
+            if isinstance(c, Line):
+                seg.append((i, *c.start, *c.end))
+            elif isinstance(c, (CircleArc, EllipseArc)) and type(c).point is PackedCurve.point:
+                con.append((i, *c.center, *c.u, *c.v, c.t0, c.t1))
+            else:
+                return None
+        if not n:
+            return None
+    whole, exact, owner = [], [], []
+    if seg:
+        d = np.array(seg)
+        p, q = d[:, 1:3] @ A.T + b, d[:, 3:5] @ A.T + b
+        box = np.concatenate([np.minimum(p, q), np.maximum(p, q)], axis=1)
+        whole.append(box)
+        exact.append(box)
+        owner.append(d[:, 0])
+    if con:
+        d = np.array(con)
+        c, u, v = d[:, 1:3] @ A.T + b, d[:, 3:5] @ A.T, d[:, 5:7] @ A.T
+        rx, ry = np.hypot(u[:, 0], v[:, 0]), np.hypot(u[:, 1], v[:, 1])  # the full conic's half-extents
+        whole.append(np.stack([c[:, 0] - rx, c[:, 1] - ry, c[:, 0] + rx, c[:, 1] + ry], axis=1))
+        exact.append(conic_bboxes(c, u, v, d[:, 7], d[:, 8]))
+        owner.append(d[:, 0])
+    whole, exact, owner = np.concatenate(whole), np.concatenate(exact), np.concatenate(owner).astype(np.int64)
+    nw = len(wires)
+    lo, arc_lo = np.full((nw, 2), np.inf), np.full((nw, 2), np.inf)
+    hi, arc_hi = np.full((nw, 2), -np.inf), np.full((nw, 2), -np.inf)
+    np.minimum.at(lo, owner, whole[:, :2])
+    np.maximum.at(hi, owner, whole[:, 2:])
+    np.minimum.at(arc_lo, owner, exact[:, :2])
+    np.maximum.at(arc_hi, owner, exact[:, 2:])
+    o = int(np.argmax(np.prod(arc_hi - arc_lo, axis=1)))
+    others = np.arange(nw) != o
+    inside = bool(((lo[others] >= arc_lo[o] + margin) & (hi[others] <= arc_hi[o] - margin)).all())
+    return wires[o] if inside else None
 
 
 def _split_at_points(pts, ptol, curves, ends):
@@ -857,12 +924,13 @@ def _vertex_clusters(vmap, fr, floor):
     from scipy.spatial import cKDTree
 
     nv = vmap.Size()
-    xy = np.empty((nv, 2))
-    tol = np.empty(nv)
+    raw = []
     for i in range(nv):
         v = TopoDS.Vertex_s(vmap.FindKey(i + 1))
-        xy[i] = fr.point(BRep_Tool.Pnt_s(v))
-        tol[i] = max(BRep_Tool.Tolerance_s(v), floor)
+        p = BRep_Tool.Pnt_s(v)
+        raw.append((p.X(), p.Y(), p.Z(), max(BRep_Tool.Tolerance_s(v), floor)))
+    raw = np.array(raw, np.float64).reshape(-1, 4)
+    xy, tol = fr.points(raw[:, :3]), raw[:, 3].copy()  # projected in bulk, the same numbers
     parent = np.arange(nv)
 
     def find(i):
