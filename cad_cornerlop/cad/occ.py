@@ -324,7 +324,14 @@ def check_coplanar(faces, frame, tol):
         if np.linalg.norm(np.cross(n, nk)) > 1e-9 or abs(np.dot(o - origin, n)) > tol:
             raise CADError(f"face {k} is not in the sketch plane (origin {vector(origin)}, normal {vector(n)}): "
                            "all faces must be coplanar")
-        for e in subshapes(f, TopAbs_EDGE):
+        edges = subshapes(f, TopAbs_EDGE)
+        xyz = np.array([(p.X(), p.Y(), p.Z()) for e in edges for p in (BRep_Tool.Pnt_s(x) for x in _vertices(e))],
+                       np.float64).reshape(-1, 3) - origin
+        # in bulk, with a bound on the rounding of the products; a vertex near tol is measured
+        # as before, one by one (which also names the first one off the plane)
+        if (np.abs(xyz @ n) + 1e-12 * (np.abs(xyz) @ np.abs(n)) <= tol).all():
+            continue
+        for e in edges:
             for v in (BRep_Tool.Pnt_s(x) for x in _vertices(e)):
                 d = abs(np.dot(_xyz(v) - origin, n))
                 if d > tol:

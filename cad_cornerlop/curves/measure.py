@@ -87,23 +87,62 @@ def length(curve):
     return sum(_quad(curve, lambda p, d: np.hypot(d[:, 0], d[:, 1]), a, b) for a, b in zip(br[:-1], br[1:]))
 
 
+def _measures(curves, origin):
+    """``(sweep (n,), length (n,))`` of each curve about ``origin``: lines and conic arcs in bulk
+    (their ends in one ``points_at`` call, the kernel of their ``point``; then the same
+    operations as :func:`sweep` and :func:`length`, array-wise), the others one by one."""
+    from ._many import pack, packable, points_at
+
+    o = np.asarray(origin, np.float64)
+    n = len(curves)
+    sw, ell = np.empty(n), np.empty(n)
+    ok = packable(curves) & np.array([isinstance(c, (Line, _Conic)) for c in curves], dtype=bool)
+    idx = np.flatnonzero(ok)
+    if len(idx):
+        sub = [curves[i] for i in idx.tolist()]
+        kind, off, data = pack(sub)
+        t = np.array([(c.t0, c.t1) for c in sub], np.float64).reshape(-1, 2)
+        e = points_at(kind, off, data, np.repeat(np.arange(len(sub)), 2), t.reshape(-1), False).reshape(-1, 2, 2)
+        line = np.array([isinstance(c, Line) for c in sub], dtype=bool)
+        a, b = e[:, 0] - o, e[:, 1] - o
+        s_line = 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+        d = e[:, 1] - e[:, 0]
+        l_line = np.hypot(d[:, 0], d[:, 1])
+        rec = np.zeros((len(sub), 6))  # conics: c u v
+        rec[~line] = data[off[:-1][~line, None] + np.arange(6)[None, :]]
+        c, u, v = rec[:, 0:2] - o, rec[:, 2:4], rec[:, 4:6]
+        uv = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+        s_conic = 0.5 * (c[:, 0] * d[:, 1] - c[:, 1] * d[:, 0] + uv * (t[:, 1] - t[:, 0]))
+        ru, rv = np.hypot(u[:, 0], u[:, 1]), np.hypot(v[:, 0], v[:, 1])
+        circle = np.abs(ru - rv) <= 1e-12 * ru
+        sw[idx] = np.where(line, s_line, s_conic)
+        ell[idx] = np.where(line, l_line, ru * (t[:, 1] - t[:, 0]))
+        for i in idx[~line & ~circle].tolist():  # an ellipse: its length by quadrature
+            ell[i] = length(curves[i])
+    for i in np.flatnonzero(~ok).tolist():
+        sw[i], ell[i] = sweep(curves[i], origin), length(curves[i])
+    return sw, ell
+
+
 def region_measures(curves, left, right, n_regions, origin=(0.0, 0.0)):
     """``(area (R,), boundary length (R,))`` of each region of a curve complex: the sweeps of the
     curves with the region on their left minus those with it on their right, and the lengths of
-    the curves bounding it (a curve with the region on both sides counts twice)."""
+    the curves bounding it (a curve with the region on both sides counts twice).
+
+    The per-curve figures come in bulk (:func:`_measures`); they are added up in the order of
+    the curves, each curve's left side before its right, as one curve at a time would."""
     area = np.zeros(n_regions)
     perim = np.zeros(n_regions)
-    for c, curve in enumerate(curves):
-        lt, rt = int(left[c]), int(right[c])
-        if lt < 0 and rt < 0:
-            continue
-        s, ell = sweep(curve, origin), length(curve)
-        if lt >= 0:
-            area[lt] += s
-            perim[lt] += ell
-        if rt >= 0:
-            area[rt] -= s
-            perim[rt] += ell
+    if not len(curves):
+        return area, perim
+    sw, ell = _measures(curves, origin)
+    left, right = np.asarray(left, np.int64), np.asarray(right, np.int64)
+    reg = np.stack([left, right], axis=1).reshape(-1)
+    sgn = np.stack([sw, -sw], axis=1).reshape(-1)
+    ln = np.repeat(ell, 2)
+    on = reg >= 0
+    np.add.at(area, reg[on], sgn[on])  # unbuffered, in order: the same sums as a loop
+    np.add.at(perim, reg[on], ln[on])
     return area, perim
 
 
