@@ -127,20 +127,23 @@ def deflection_length(curves, delta, samples=64):
     steps divided by their chord, the largest of these, times 1.25 for what falls between the
     samples). Lines, and curves no more curved than 1/delta: inf."""
     out = np.full(len(curves), np.inf)
-    for c, crv in enumerate(curves):
-        kind = getattr(crv, "kind", -1)
-        if kind == _LINE:
-            continue
-        if kind == _ARC:
-            k = 1.0 / crv.radius
-        else:
-            t = np.linspace(crv.t0, crv.t1, samples + 1)
-            d = np.asarray(crv.tangent(t), np.float64).reshape(-1, 2)
-            p = np.asarray(crv.point(t), np.float64).reshape(-1, 2)
-            turn = np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))))
-            step = np.hypot(*np.diff(p, axis=0).T)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                k = 1.25 * float(np.nanmax(np.where(step > 0, turn / step, 0.0)))
+    kinds = np.array([getattr(crv, "kind", -1) for crv in curves], dtype=np.int64)
+    arcs = np.flatnonzero(kinds == _ARC)
+    if len(arcs):  # circular arcs (a plate's 83k pre-split pieces) in bulk, the same operations
+        k = 1.0 / np.array([curves[c].radius for c in arcs.tolist()], dtype=np.float64)
+        with np.errstate(divide="ignore"):
+            r = np.where(k > 0, 1.0 / k, np.inf)
+        ok = (delta < r) & (r < np.inf)
+        out[arcs[ok]] = 2.0 * np.sqrt(2.0 * r[ok] * delta - delta * delta)
+    for c in np.flatnonzero((kinds != _LINE) & (kinds != _ARC)).tolist():
+        crv = curves[c]
+        t = np.linspace(crv.t0, crv.t1, samples + 1)
+        d = np.asarray(crv.tangent(t), np.float64).reshape(-1, 2)
+        p = np.asarray(crv.point(t), np.float64).reshape(-1, 2)
+        turn = np.abs(np.angle(np.exp(1j * np.diff(np.arctan2(d[:, 1], d[:, 0])))))
+        step = np.hypot(*np.diff(p, axis=0).T)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            k = 1.25 * float(np.nanmax(np.where(step > 0, turn / step, 0.0)))
         r = 1.0 / k if k > 0 else np.inf  # k = inf or nan (a cusp at an end): no bound from it
         if delta < r < np.inf:  # radius <= delta: even a half circle keeps within delta
             out[c] = 2.0 * math.sqrt(2.0 * r * delta - delta * delta)
