@@ -98,3 +98,23 @@ def test_outer_wire_is_occs_or_left_to_occ():
     # a hole reaching the outer loop's extreme within the margin: OCC is asked
     fast, _ = _outer(cq.Sketch().rect(4, 4).rect(3.999999, 1, mode="s").reset())
     assert fast is None
+
+
+def test_points_at_mixed_splines_is_point():
+    from cad_cornerlop.curves._many import pack, points_at
+
+    rng = np.random.default_rng(11)
+    curves = [Nurbs(rng.normal(size=(5, 2)), np.array([0, 0, 0, 0.3, 0.6, 1, 1, 1.0]), 2),
+              CircleArc((1.0, 2.0), 0.5, 0.0, 3.0),
+              Nurbs(rng.normal(size=(6, 2)), np.array([0, 0, 0, 0, 0.5, 0.5, 1, 1, 1, 1.0]), 3, rng.uniform(0.5, 2, 6))]
+    kind, off, data = pack(curves)
+    which = rng.integers(0, 3, 400)  # splines of different degrees interleaved
+    t = np.array([rng.uniform(curves[c].t0, curves[c].t1) for c in which])
+    for derivative in (False, True):
+        got = points_at(kind, off, data, which, t, derivative)
+        ref = np.array([curves[c].point(s) for c, s in zip(which, t)]) if not derivative else None
+        if derivative:  # the kernel's derivative: the right-hand one, as curve_points gives it
+            from cad_cornerlop.curves import _eval
+            ref = np.array([_eval.curve_points(curves[c].kind, curves[c]._record, 0, np.array([s]), True)[0]
+                            for c, s in zip(which, t)])
+        assert np.array_equal(got, ref)

@@ -19,10 +19,15 @@ def points_at(kind, off, data, curve, ts, derivative):
     knot, not ``curve.tangent``'s one-sided end value) ``(k, 2) float64`` of packed curve
     ``curve[i]`` at ``ts[i]``; ``kind, off, data`` as from ``pack_curves`` (no PYTHON records)."""
     out = np.empty((ts.shape[0], 2))
+    work = np.empty(1)
+    last = -1
     for i in range(ts.shape[0]):
         c = curve[i]
         o = off[c]
-        x, y, dx, dy = _eval._eval(kind[c], data, o, ts[i], _eval._work_for(kind[c], data, o))
+        if kind[c] == _eval.NURBS and c != last:  # scratch per spline, not per point (it is
+            work = _eval._nurbs_work(data, o)  # written before it is read); none for the others
+            last = c
+        x, y, dx, dy = _eval._eval(kind[c], data, o, ts[i], work)
         if derivative:
             out[i, 0] = dx
             out[i, 1] = dy
