@@ -160,27 +160,32 @@ class Segments(NamedTuple):
 
 
 def segments(curves, ends, is_line, polys):
-    """Flatten the polylines ``polys = [(params, xy), ...]`` into a :class:`Segments` table."""
+    """Flatten the polylines ``polys = [(params, xy), ...]`` into a :class:`Segments` table: the
+    lines' chords first, then the other curves' (written in place: a plate's million chords)."""
     li = np.flatnonzero(is_line)
-    parts = {f: [] for f in Segments._fields}
-    if len(li):
-        n = len(li)
-        xy = np.array([polys[c][1] for c in li])
-        t = np.array([polys[c][0] for c in li])
-        for f, v in zip(Segments._fields, (xy[:, 0], xy[:, 1], li, t[:, 0], t[:, 1], np.zeros(n),
-                                            ends[li, 0], ends[li, 1], np.zeros(n, np.int64),
-                                            np.zeros(n, np.int64))):
-            parts[f].append(v)
     cs = np.flatnonzero(~np.asarray(is_line, bool))
+    m = np.array([len(polys[c][0]) - 1 for c in cs.tolist()], np.int64)
+    nl, total = len(li), len(li) + int(m.sum())
+    out = Segments(np.empty((total, 2)), np.empty((total, 2)), np.empty(total, np.int64), np.empty(total),
+                   np.empty(total), np.empty(total), np.empty(total, np.int64), np.empty(total, np.int64),
+                   np.empty(total, np.int64), np.empty(total, np.int64))
+    if nl:
+        xy = np.array([polys[c][1] for c in li.tolist()]).reshape(-1, 2, 2)
+        t = np.array([polys[c][0] for c in li.tolist()]).reshape(-1, 2)
+        out.a[:nl], out.b[:nl], out.cid[:nl], out.sa[:nl], out.sb[:nl] = xy[:, 0], xy[:, 1], li, t[:, 0], t[:, 1]
+        out.sag[:nl], out.va[:nl], out.vb[:nl], out.k[:nl], out.last[:nl] = 0.0, ends[li, 0], ends[li, 1], 0, 0
     if len(cs):  # all other curves at once: chord j of curve c joins its points j and j + 1
-        t = [polys[c][0] for c in cs]
-        xy = np.concatenate([polys[c][1] for c in cs])
-        m = np.array([len(x) - 1 for x in t])
-        ts = np.concatenate(t)
+        ts = np.concatenate([polys[c][0] for c in cs.tolist()])
+        xy = np.concatenate([polys[c][1] for c in cs.tolist()])
         last = np.repeat(m - 1, m)
         k = np.arange(len(last)) - np.repeat(np.cumsum(m) - m, m)  # chord index along its curve
         a = np.repeat(np.cumsum(m + 1) - m - 1, m) + k  # its first point in xy
-        tm = 0.5 * (ts[a] + ts[a + 1])  # each chord's middle parameter
+        A, B, sa, sb = out.a[nl:], out.b[nl:], out.sa[nl:], out.sb[nl:]
+        np.take(xy, a, axis=0, out=A)
+        np.take(xy, a + 1, axis=0, out=B)
+        np.take(ts, a, out=sa)
+        np.take(ts, a + 1, out=sb)
+        tm = 0.5 * (sa + sb)  # each chord's middle parameter
         sub = [curves[c] for c in cs.tolist()]
         ok = packable(sub)
         mid = np.empty((len(tm), 2))
@@ -191,13 +196,12 @@ def segments(curves, ends, is_line, polys):
         coff = np.cumsum(m) - m
         for i in np.flatnonzero(~ok).tolist():
             mid[coff[i]:coff[i] + m[i]] = curve_xy(sub[i], tm[coff[i]:coff[i] + m[i]])
-        sag = 2.0 * _point_seg(mid, xy[a], xy[a + 1])[0] + 1e-12 * np.linalg.norm(xy[a + 1] - xy[a], axis=1)
-        va = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
-        vb = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
-        for f, v in zip(Segments._fields, (xy[a], xy[a + 1], np.repeat(cs, m), ts[a], ts[a + 1], sag,
-                                            va, vb, k, last)):
-            parts[f].append(v)
-    return Segments(*(parts[f][0] if len(parts[f]) == 1 else np.concatenate(parts[f]) for f in Segments._fields))
+        out.sag[nl:] = 2.0 * _point_seg(mid, A, B)[0] + 1e-12 * np.linalg.norm(B - A, axis=1)
+        out.cid[nl:] = np.repeat(cs, m)
+        out.va[nl:] = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
+        out.vb[nl:] = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
+        out.k[nl:], out.last[nl:] = k, last
+    return out
 
 
 def _point_seg(p, a, b):
