@@ -280,9 +280,12 @@ def loop_orientation_area(xy):
     """Signed (shoelace) area of a closed polyline ``xy (k, 2)``: > 0 counter-clockwise.
 
     Taken about the polyline's own box centre, so coordinates far from the origin do not cancel."""
-    xy = xy - 0.5 * (xy.min(axis=0) + xy.max(axis=0))
+    lo = np.array([xy[:, 0].min(), xy[:, 1].min()])  # by column: the same, faster
+    hi = np.array([xy[:, 0].max(), xy[:, 1].max()])
+    xy = xy - 0.5 * (lo + hi)
     x, y = xy[:, 0], xy[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+    # np.roll(v, -1) without its generality (a plate has thousands of loops)
+    return 0.5 * float(np.dot(x, np.concatenate((y[1:], y[:1]))) - np.dot(y, np.concatenate((x[1:], x[:1]))))
 
 
 def chain_faces(faces, occ_ends, occ_uid, occ_flip, polys_of, nu, tol_fmt=_fmt):
