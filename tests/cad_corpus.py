@@ -758,6 +758,32 @@ def _():
 
 
 # ---------------------------------------------------------------------------------------------
+# mirrored sketches: a plane with a left-handed frame (found in review: every side came out
+# flipped and the valid face was refused)
+
+
+@case("mirror_sketch_yz", "mesh", "a plate with a hole mirrored in the YZ plane (Shape.mirror): its "
+      "plane's frame is left-handed")
+def _():
+    return cq.Sketch().rect(4, 2).push([(1, 0)]).circle(0.4, mode="s").reset()._faces.mirror("YZ")
+
+
+@case("mirror_solid_face", "mesh", "the bottom face of a mirrored extrusion (Workplane.mirror)")
+def _():
+    sk = cq.Sketch().rect(4, 2).push([(1, 0)]).circle(0.4, mode="s").push([(-1, 0)]).rect(0.5, 0.5, mode="s")
+    return cq.Workplane().placeSketch(sk).extrude(1).mirror("YZ").faces("<Z")
+
+
+@case("mirror_b3d_fillet_plate", "mesh", "a build123d plate with fillets and an ellipse hole, mirrored")
+def _():
+    with bd.BuildSketch() as s:
+        bd.Rectangle(4, 2)
+        bd.fillet(s.vertices(), 0.3)
+        bd.Ellipse(0.6, 0.3, mode=bd.Mode.SUBTRACT)
+    return s.sketch.mirror(bd.Plane.YZ)
+
+
+# ---------------------------------------------------------------------------------------------
 # class 5: tolerances CAD files carry
 
 

@@ -77,7 +77,7 @@ def _outer(sketch):
 
     from cad_cornerlop.cad import _shapes, occ
 
-    face = occ.collect_faces(_shapes(sketch))[0]
+    face = occ.collect_faces(_shapes(sketch))[0] if not isinstance(sketch, occ.TopoDS_Shape) else sketch
     fr = occ._Frame(occ.sketch_frame(face))
     emap = TopTools_IndexedMapOfShape()
     TopExp.MapShapes_s(face, TopAbs_EDGE, emap)
@@ -98,6 +98,38 @@ def test_outer_wire_is_occs_or_left_to_occ():
     # a hole reaching the outer loop's extreme within the margin: OCC is asked
     fast, _ = _outer(cq.Sketch().rect(4, 4).rect(3.999999, 1, mode="s").reset())
     assert fast is None
+
+
+def test_spline_pcurves_are_left_to_occ():
+    """A conic edge whose stored pcurve is a rational spline (as STEP files carry them): OCC boxes
+    it by its poles, beyond the conic's box, so the fast outer wire must not decide (review)."""
+    cq = pytest.importorskip("cadquery")
+    from OCP.BRep import BRep_Builder, BRep_Tool
+    from OCP.Geom2d import Geom2d_Circle, Geom2d_TrimmedCurve
+    from OCP.Geom2dConvert import Geom2dConvert
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    from cad_cornerlop.cad import _shapes, occ
+
+    sk = cq.Sketch().rect(4, 4).circle(1.95, mode="s").reset()
+    assert _outer(sk)[0] is not None  # lines and a circle: the fast path decides
+    face = occ.collect_faces(_shapes(sk))[0]
+    ex, replaced = TopExp_Explorer(face, TopAbs_EDGE), 0
+    while ex.More():
+        e = TopoDS.Edge_s(ex.Current())
+        ex.Next()
+        pc = BRep_Tool.CurveOnSurface_s(e, face, 0.0, 1.0)
+        basis = pc.BasisCurve() if isinstance(pc, Geom2d_TrimmedCurve) else pc
+        assert occ._conic_pcurve(e, face)
+        if isinstance(basis, Geom2d_Circle):
+            BRep_Builder().UpdateEdge(e, Geom2dConvert.CurveToBSplineCurve_s(pc), face,
+                                      BRep_Tool.Tolerance_s(e))
+            assert not occ._conic_pcurve(e, face)
+            replaced += 1
+    assert replaced == 1
+    assert _outer(face)[0] is None
 
 
 def test_points_at_mixed_splines_is_point():

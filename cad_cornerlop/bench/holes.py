@@ -3,10 +3,10 @@
 ``python -m cad_cornerlop.bench holes [--n 80] [--repeat 1] [--no-groups] [--no-cad]``
 
 - cad: the plate as a CadQuery sketch (``rect(100, 100).rarray(1.25, 1.25, n, n).circle(0.3,
-  mode="s")``: 4 n^2 + 4 curves), meshed at the defaults from the sketch, stage by stage, then
+  mode="s")``: 4 n^2 + 4 curves), meshed with ``--preset`` (default proven) from the sketch, stage by stage, then
   with a named boundary group of all the holes (``boundaries={"holes": ...}``);
 - prcc: the same plate built from exact curves (``CircleArc``, ``Line``) without OCC;
-- square: ``bench refine``'s square with a 256-gon hole at max_area 1e-6 (~1.25M triangles),
+- square: ``bench refine``'s square with a 256-gon hole at max_area 1e-6 (~1.25M triangles, the same preset),
   in the same run.
 
 The goal (issue 13): the plate end to end in at most 3x the square's time, and named groups
@@ -113,16 +113,16 @@ def plate_prcc(n=80):
     return PRCC.from_faces([[outer, *holes]])
 
 
-def bench_square(repeat):
+def bench_square(repeat, preset="proven"):
     from ..options import Options
     from ..refine.driver import refine
     from ..io.poly import from_triangle
     from .refine import square_with_polygon_hole
 
     prcc = from_triangle(square_with_polygon_hole())
-    refine(prcc, Options(max_area=1e-3))  # warm (compilation)
-    t, m = _cpu(lambda: refine(prcc, Options(max_area=1e-6)), repeat)
-    print(f"square with a 256-gon hole, max_area 1e-06: {t:7.3f} s  {m.n_triangles} triangles")
+    refine(prcc, Options.preset(preset, max_area=1e-3))  # warm (compilation)
+    t, m = _cpu(lambda: refine(prcc, Options.preset(preset, max_area=1e-6)), repeat)
+    print(f"square with a 256-gon hole, max_area 1e-06 ({preset}): {t:7.3f} s  {m.n_triangles} triangles")
     return t
 
 
@@ -132,13 +132,13 @@ def _table(rows, cols):
         print(f"{label:52s}" + "".join("" if v is None else f"{v:10.3f}" for v in vals))
 
 
-def bench_plate(n, repeat, groups, cad):
+def bench_plate(n, repeat, groups, cad, preset="proven"):
     import cad_cornerlop as cl
 
     from ..options import Options
     from ..refine.driver import refine
 
-    cl.mesh(sketch(2))  # warm: compilation, OCC's first calls
+    cl.mesh(sketch(2), preset)  # warm: compilation, OCC's first calls
     res = {}
     kinds = (["cad"] if cad else []) + ["prcc"]
     for kind in kinds:
@@ -154,7 +154,7 @@ def bench_plate(n, repeat, groups, cad):
                     t1 = time.process_time()
                     prcc, info = plate_prcc(n), None
                 t2 = time.process_time()
-                m = refine(prcc, Options())
+                m = refine(prcc, Options.preset(preset))
                 t3 = time.process_time()
             r = dict(stages=dict(tm.acc), build_sketch=t1 - t0, to_prcc=t2 - t1, refine=t3 - t2,
                      total=t3 - t1, m=m, prcc=prcc, info=info, sk=sk if kind == "cad" else None)
@@ -164,12 +164,12 @@ def bench_plate(n, repeat, groups, cad):
     if groups and cad:
         sk = res["cad"]["sk"]
         sel = sk.reset().edges("%CIRCLE").vals()
-        t_plain, _ = _cpu(lambda: cl.mesh(sk), repeat)  # the same call without the group
-        t_group, mg = _cpu(lambda: cl.mesh(sk, boundaries={"holes": sel}), repeat)
+        t_plain, _ = _cpu(lambda: cl.mesh(sk, preset), repeat)  # the same call without the group
+        t_group, mg = _cpu(lambda: cl.mesh(sk, preset, boundaries={"holes": sel}), repeat)
         res["cad"]["groups"] = (t_plain, t_group, len(mg.boundary_groups["holes"]))
     c0 = res[kinds[0]]
     print(f"\n== {n} x {n} holes in a 100 x 100 plate: {len(c0['prcc'].curves)} curves, "
-          f"{c0['m'].n_triangles} triangles, {c0['m'].n_points} points (defaults) ==")
+          f"{c0['m'].n_triangles} triangles, {c0['m'].n_points} points (the {preset} preset) ==")
     labels = [lab for _, _, lab in _STAGES]
     seen = [lab for lab in labels if any(lab in res[k]["stages"] for k in kinds)]
     rows = [("to PRCC (cad: from_cad; prcc: PRCC.from_faces)", [res[k]["to_prcc"] for k in kinds])]
@@ -196,11 +196,13 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--no-groups", action="store_true", help="skip the named group of all holes")
     ap.add_argument("--no-cad", action="store_true", help="only the PRCC plate (no OCC)")
+    ap.add_argument("--preset", default="proven", help="the options of the plate and of the square "
+                    "(default proven: the square as bench refine runs it against Triangle)")
     ns = ap.parse_args(argv)
     print(f"cad_cornerlop many-curves benchmark, {time.strftime('%Y-%m-%d')}, {platform.machine()}, "
           f"{os.cpu_count()} cores, python {platform.python_version()}; CPU seconds")
-    res = bench_plate(ns.n, ns.repeat, not ns.no_groups, not ns.no_cad)
-    t_sq = bench_square(ns.repeat)
+    res = bench_plate(ns.n, ns.repeat, not ns.no_groups, not ns.no_cad, ns.preset)
+    t_sq = bench_square(ns.repeat, ns.preset)
     for kind, r in res.items():
         print(f"plate ({kind}) end to end / square: {r['total'] / t_sq:.2f}  (goal <= 3)")
     if "groups" in res.get("cad", {}):

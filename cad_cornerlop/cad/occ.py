@@ -45,6 +45,7 @@ from OCP.GeomAbs import (
     GeomAbs_Plane,
 )
 from OCP.GCPnts import GCPnts_AbscissaPoint
+from OCP.Geom2d import Geom2d_Circle, Geom2d_Ellipse, Geom2d_Line, Geom2d_TrimmedCurve
 from OCP.GProp import GProp_GProps
 from OCP.gp import gp_Pnt, gp_Vec
 from OCP.IFSelect import IFSelect_RetDone
@@ -290,7 +291,9 @@ def _plane_of(face, k):
     if surf.GetType() != GeomAbs_Plane:
         raise CADError(f"face {k} is not planar (its surface is {surf.GetType().name[7:]}); only planar sketches can be meshed")
     pos = surf.Plane().Position()
-    normal = _xyz(pos.Direction())
+    # the surface's normal is Du x Dv = X x Y: Direction() is the opposite for a left-handed
+    # frame (a mirrored face's plane), which flipped every side of a valid face
+    normal = np.cross(_xyz(pos.XDirection()), _xyz(pos.YDirection()))
     if face.Orientation() == TopAbs_REVERSED:
         normal = -normal
     return _xyz(pos.Location()), _xyz(pos.XDirection()), normal
@@ -711,6 +714,15 @@ def _wire_order(faces, emap, rep, uniq, curves=None, fr=None, margin=None):
     return order + [k for k in uniq if k not in seen]
 
 
+def _conic_pcurve(edge, face) -> bool:
+    """Whether the edge's curve in the face's (u, v) plane, the one OCC boxes, is a line or a
+    conic (stored, or projected from a line or conic 3D curve), whose box is the conic's."""
+    pc = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 1.0)
+    if isinstance(pc, Geom2d_TrimmedCurve):
+        pc = pc.BasisCurve()
+    return isinstance(pc, (Geom2d_Line, Geom2d_Circle, Geom2d_Ellipse))
+
+
 def _outer_wire(face, wires, emap, curves, fr, margin):
     """The wire ``BRepTools::OuterWire`` gives, where it is certain without asking OCC (which
     bounds every edge's pcurve: 0.5 s on a face with 6,400 holes), else ``None``.
@@ -720,7 +732,9 @@ def _outer_wire(face, wires, emap, curves, fr, margin):
     it finds. Here the boxes are in the plane's own (u, v) frame, from the exact curves: the
     arc's box for the candidate (OCC's box encloses it), each other wire's curves' full conic
     (or segment) box, which encloses whatever box OCC computes for them; strictly means by
-    ``margin`` on all four sides. Faces with other curves than lines and conics: ``None``."""
+    ``margin`` on all four sides. Faces with other curves than lines and conics, or whose
+    pcurves are not lines and conics (a STEP file may store a conic edge's pcurve as a rational
+    spline, which OCC boxes by its poles): ``None``."""
     if len(wires) == 1:
         return wires[0]
     pos = BRepAdaptor_Surface(face, False).Plane().Position()
@@ -731,10 +745,13 @@ def _outer_wire(face, wires, emap, curves, fr, margin):
     for i, w in enumerate(wires):
         ex, n = TopExp_Explorer(w, TopAbs_EDGE), 0
         while ex.More():
-            c = curves.get(emap.FindIndex(ex.Current()) - 1)
+            edge = ex.Current()
+            c = curves.get(emap.FindIndex(edge) - 1)
             ex.Next()
             if c is None:
                 continue
+            if not _conic_pcurve(TopoDS.Edge_s(edge), face):
+                return None  # OCC boxes a spline pcurve by its poles: maybe beyond the conic's box
             n += 1
             if isinstance(c, Line):
                 seg.append((i, *c.start, *c.end))

@@ -28,19 +28,26 @@ def conic_bbox(c, u, v, t0, t1):
     return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
 
+#: Axis extremes per coordinate an arc of at most 2 pi can have (the columns of conic_bboxes)
+_MAX_EXTREMES = 3
+
+
 def conic_bboxes(c, u, v, t0, t1):
     """``(m, 4)``: :func:`conic_bbox` of m conics at once (``c, u, v (m, 2)``, ``t0, t1 (m,)``),
     the same numbers: the same candidate parameters (a conic with fewer axis extremes repeats
     ``t0``), evaluated and padded by the same operations."""
     c, u, v = (np.asarray(a, dtype=np.float64).reshape(-1, 2) for a in (c, u, v))
     t0, t1 = (np.asarray(a, dtype=np.float64).reshape(-1) for a in (t0, t1))
-    cols = [t0, t1]
+    cols, njs = [t0, t1], []
     for k in range(2):
-        ts0 = np.arctan2(v[:, k], u[:, k])
+        # math.atan2, as conic_bbox: numpy's arctan2 may take a SIMD path that differs from
+        # the C library's in the last bit
+        ts0 = np.array([math.atan2(a, b) for a, b in zip(v[:, k].tolist(), u[:, k].tolist())])
         j0 = np.ceil((t0 - ts0) / math.pi)
         j1 = np.floor((t1 - ts0) / math.pi)
         nj = np.maximum(j1 - j0 + 1, 0)
-        for i in range(int(nj.max(initial=0))):
+        njs.append(nj)
+        for i in range(int(min(nj.max(initial=0), _MAX_EXTREMES))):
             cols.append(np.where(i < nj, ts0 + (j0 + i) * math.pi, t0))
     ts = np.clip(np.stack(cols, axis=1), t0[:, None], t1[:, None])
     cs, sn = np.cos(ts), np.sin(ts)
@@ -50,6 +57,10 @@ def conic_bboxes(c, u, v, t0, t1):
         pts = c[:, k:k + 1] + cs * u[:, k:k + 1] + sn * v[:, k:k + 1]
         out[:, k] = pts.min(axis=1) - pad
         out[:, k + 2] = pts.max(axis=1) + pad
+    # arcs turning more than 2 pi (hand-made ones: a CAD edge cannot) have more extremes than
+    # the table holds: one by one, rather than a table as wide as the longest arc
+    for i in np.flatnonzero(np.maximum(njs[0], njs[1]) > _MAX_EXTREMES):
+        out[i] = conic_bbox(c[i], u[i], v[i], float(t0[i]), float(t1[i]))
     return out
 
 
