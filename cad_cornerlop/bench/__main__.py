@@ -8,6 +8,7 @@ import sys
 BENCHMARKS = {
     "delaunay": "cad_cornerlop.bench.delaunay",
     "holes": "cad_cornerlop.bench.holes",
+    "coldstart": "cad_cornerlop.bench.coldstart",
     "refine": "cad_cornerlop.bench.refine",
     "batch": "cad_cornerlop.bench.batch",
     "io": "cad_cornerlop.bench.io",

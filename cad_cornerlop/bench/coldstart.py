@@ -1,0 +1,124 @@
+"""Cold start: what a first run on a clean machine costs, in CPU seconds per stage.
+
+``python -m cad_cornerlop.bench coldstart [--profile N] [--keep DIR]``
+
+Every stage runs in a fresh Python subprocess; the CPU time is the child's user + system time
+(``resource.getrusage(RUSAGE_CHILDREN)``), so a busy shared machine does not blur it. All stages
+share one compiled-kernel cache directory (``NUMBA_CACHE_DIR``), empty at the start:
+
+- base: ``import numpy, numba, shapely`` (what the package cannot avoid);
+- import (cold): ``import cad_cornerlop``, cache empty; the goal is <= 3 s beyond base;
+- cadquery: ``import cadquery`` alone;
+- first mesh (cold): the README's CadQuery plate, import + ``cl.mesh``, cache still empty
+  (a separate empty cache from the import stage); goal <= 30 s beyond cadquery, aim 10;
+- warm: the same again with the cache the cold stage filled; goal <= 1.5 s beyond cadquery.
+
+``--profile N`` adds one more cold run of the plate that records numba's ``numba:compile``
+events and prints the N functions with the most compile time (self time: the nested compiles
+of the functions it calls are subtracted) and how many specialisations each got.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+
+# The README's quick start (CadQuery), without the output files.
+PLATE = """
+import cadquery as cq
+import cad_cornerlop as cl
+
+sketch = (cq.Sketch().rect(4, 2).vertices().fillet(0.3)
+          .push([(-1, 0), (1, 0)]).circle(0.3, mode="s").reset())
+m = cl.mesh(sketch, max_area=0.01,
+            boundaries={"left": sketch.reset().edges("<X").vals(),
+                        "holes": sketch.reset().edges("%CIRCLE").vals()})
+assert m.n_triangles > 0
+"""
+
+STAGES = {
+    "base": "import numpy, numba, shapely",
+    "import": "import cad_cornerlop",
+    "cadquery": "import cadquery",
+    "mesh": PLATE,
+}
+
+PROFILE = """
+import time, collections
+from numba.core import event
+
+rows = collections.defaultdict(lambda: [0.0, 0])   # name -> [self CPU s, specialisations]
+stack = []                                          # [start CPU, time spent in nested compiles]
+
+class Timer(event.Listener):
+    def on_start(self, ev):
+        stack.append([time.process_time(), 0.0])
+
+    def on_end(self, ev):
+        t0, nested = stack.pop()
+        total = time.process_time() - t0
+        d = ev.data["dispatcher"]
+        key = d.py_func.__module__ + "." + d.py_func.__qualname__
+        rows[key][0] += total - nested
+        rows[key][1] += 1
+        if stack:
+            stack[-1][1] += total
+
+event.register("numba:compile", Timer())
+""" + PLATE + """
+for key, (t, n) in sorted(rows.items(), key=lambda kv: -kv[1][0])[:TOP]:
+    print(f"{t:8.2f} s  {n:3d}x  {key}")
+print(f"{sum(r[0] for r in rows.values()):8.2f} s  {sum(r[1] for r in rows.values()):3d}x  "
+      f"all {len(rows)} functions (self compile time, specialisations)")
+"""
+
+
+def _cpu(code, cache_dir, capture=False):
+    """CPU seconds (user + system) of ``python -c code`` in a fresh process."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                         stdout=subprocess.PIPE if capture else None, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return cpu, out.stdout
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m cad_cornerlop.bench coldstart",
+                                 description=__doc__.split("\n\n")[0])
+    ap.add_argument("--profile", type=int, default=0, metavar="N",
+                    help="also list the N functions that take the most compile time")
+    ap.add_argument("--keep", metavar="DIR", help="put the caches under DIR and keep them")
+    ns = ap.parse_args(argv)
+    root = ns.keep or tempfile.mkdtemp(prefix="cornerlop_coldstart_")
+    caches = {k: os.path.join(root, k) for k in ("import", "mesh", "profile")}
+    for d in caches.values():
+        os.makedirs(d, exist_ok=True)
+        if os.listdir(d):
+            raise SystemExit(f"coldstart: {d} is not empty; the cold stages need an empty cache")
+
+    base, _ = _cpu(STAGES["base"], caches["import"])
+    imp, _ = _cpu(STAGES["import"], caches["import"])
+    cq, _ = _cpu(STAGES["cadquery"], caches["mesh"])
+    cold, _ = _cpu(STAGES["mesh"], caches["mesh"])
+    warm, _ = _cpu(STAGES["mesh"], caches["mesh"])
+    print("stage                          CPU s   beyond   goal")
+    print(f"import numpy, numba, shapely  {base:7.2f}")
+    print(f"import cad_cornerlop (cold)   {imp:7.2f}  {imp - base:7.2f}   <= 3")
+    print(f"import cadquery               {cq:7.2f}")
+    print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10)")
+    print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5")
+    if ns.profile:
+        _, out = _cpu(PROFILE.replace("TOP", str(ns.profile)), caches["profile"], capture=True)
+        print(f"\ncompile time per function, cold first mesh (top {ns.profile}):")
+        print(out, end="")
+    if not ns.keep:
+        import shutil
+
+        shutil.rmtree(root, ignore_errors=True)
+    return 0
