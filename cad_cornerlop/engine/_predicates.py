@@ -38,7 +38,9 @@ predicates", 1997; cited below as [S97]):
    the two. Slow, but no overflow is possible.
 
 Layout: stage 2, stage 3, the exact-stage dispatch, then the public filters and the vectorised
-helpers. The public functions come last because their explicit signatures compile eagerly.
+helpers. Nothing compiles at import: every kernel compiles on its first call (and is cached on
+disk); the filters convert their arguments to float first, so a caller passing integers gets the
+float64 exact stages, not a second specialisation of them.
 """
 
 import math
@@ -561,9 +563,8 @@ def _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy):
 
 
 # ---------------------------------------------------------------- stage 1: filters (public)
-# Defined last: the explicit signatures compile eagerly, so every callee must already exist.
 
-@njit("float64(float64, float64, float64, float64, float64, float64)", cache=True)
+@njit(cache=True)
 def orient2d(ax, ay, bx, by, cx, cy):
     """Orientation of the triangle a, b, c, with the exact sign.
 
@@ -585,6 +586,7 @@ def orient2d(ax, ay, bx, by, cx, cy):
     >>> orient2d(0.1, 0.1, 0.3, 0.3, 0.2, 0.2)   # collinear (in binary, too)
     0.0
     """
+    ax, ay, bx, by, cx, cy = float(ax), float(ay), float(bx), float(by), float(cx), float(cy)
     detleft = (ax - cx) * (by - cy)
     detright = (ay - cy) * (bx - cx)
     det = detleft - detright
@@ -595,10 +597,9 @@ def orient2d(ax, ay, bx, by, cx, cy):
 
 
 # inline="always": LLVM declines to inline this filter on its own (orient2d and indiametral it
-# does), and inlining saved about 12% per call in a loop. Numba inlines the IR, so the explicit
-# signature does not convert a jitted caller's integers: the first line does (free for floats).
-@njit("float64(float64, float64, float64, float64, float64, float64, float64, float64)",
-      cache=True, inline="always")
+# does), and inlining saved about 12% per call in a loop. The first line converts a caller's
+# integers (free for floats).
+@njit(cache=True, inline="always")
 def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     """In-circle test of d against the circle through a, b, c, with the exact sign.
 
@@ -643,7 +644,7 @@ def incircle(ax, ay, bx, by, cx, cy, dx, dy):
     return _incircle_exact(ax, ay, bx, by, cx, cy, dx, dy)
 
 
-@njit("float64(float64, float64, float64, float64, float64, float64)", cache=True)
+@njit(cache=True)
 def indiametral(ax, ay, bx, by, px, py):
     """Diametral-circle test of p against the segment ab, with the exact sign.
 
@@ -660,6 +661,7 @@ def indiametral(ax, ay, bx, by, px, py):
     >>> indiametral(0.0, 0.0, 2.0, 0.0, 1.0, 1.0)   # on the circle
     0.0
     """
+    ax, ay, bx, by, px, py = float(ax), float(ay), float(bx), float(by), float(px), float(py)
     left = (ax - px) * (bx - px)
     right = (ay - py) * (by - py)
     det = left + right
