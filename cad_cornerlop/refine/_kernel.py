@@ -23,6 +23,11 @@ Rule 13, where most points come from, runs in its own flat loop (``_triangles.tr
 The kernel is resumable: it returns GROW when the arrays are nearly full, CAP at the point cap
 and PAUSE at the progress budget; the driver grows the arrays (``_state.grow``), reports, and
 calls :func:`run` again.
+
+The kernels only compiled code calls are ``no_cpython_wrapper=True``: the Python wrapper that
+unboxes the state's arrays is most of a small kernel's compile time (measured 0.79 s against
+0.32 s per helper taking a 43-array tuple). Python must never call one (it would crash);
+``tests/test_coldstart.py`` checks that no Python code refers to them.
 """
 
 import math
@@ -43,6 +48,8 @@ GROW = 1
 CAP = 2
 STUCK = 3  # a split point could not be placed in floating point (a subcurve or triangle too small)
 PAUSE = 4  # the progress budget was reached: report and call again
+ARC_STEP = 5  # a step of Section 6's ball arcs is due: run _arcs.step, then call again. The arcs are
+#           a kernel of their own, so a mesh without them never compiles them (they are big).
 
 # what the kernel was doing (State.cnt[LAST_KIND])
 DOING_BALL = 1
@@ -61,7 +68,7 @@ def _d2(st, u, x, y):
     return dx * dx + dy * dy
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def nearest2(st, p):
     """Squared distance from vertex p to its nearest neighbour (one of its Delaunay neighbours)."""
     best = np.inf
@@ -80,7 +87,7 @@ def nearest2(st, p):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def encroacher(st, s):
     """Whether subcurve s is encroached: -1 no; a vertex id in its closed diametral disk; or -2
     when it is not an edge of the triangulation or is longer than its curve allows."""
@@ -240,7 +247,7 @@ def commit(st, x, y, k, sbuf, nsub, skip_sub):
     return v
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def split_subcurve(st, s, m, tm):
     """Replace subcurve s = (a, b) by (a, m), kept in slot s, and (m, b) in a new slot."""
     s2 = st.cnt[S.NS]
@@ -260,7 +267,7 @@ def split_subcurve(st, s, m, tm):
     return s2
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def insert_on_subcurve(st, s, t, sbuf):
     """Add the point at parameter t of subcurve s to P' and split s there. False if impossible."""
     c = st.sc[s]
@@ -290,7 +297,7 @@ def insert_on_subcurve(st, s, t, sbuf):
 # the three rules
 # ---------------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def split_ball(st, p, factor, near2, sbuf, work):
     """SPLITBALL(p, factor): shrink d(p) and split every subcurve at p where it leaves the ball.
 
@@ -334,7 +341,7 @@ def split_ball(st, p, factor, near2, sbuf, work):
     return ok
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def split_curve(st, s, z, sbuf):
     """SPLITCURVE(s, z): split at the perpendicular-bisector point (or the angle-bisector one;
     above 30 deg, at a concentric shell when one end is an input point).
@@ -373,250 +380,10 @@ def split_curve(st, s, z, sbuf):
 
 
 # ---------------------------------------------------------------------------------------
-# Section 6: pseudo-input arcs on the boundary of a lopped ball
-# ---------------------------------------------------------------------------------------
-
-ARC_OK = 0  # arcs made (or none to make)
-ARC_SHRINK = 1  # a pseudo-midpoint would be too close to a point, or encroach a long subcurve
-
-#: The arcs' radius is d(p) times this, so that their points, evaluated in floating point,
-#: never fall inside the open ball B(p) (which would make rule 11 shrink it at once).
-_ARC_PAD = 1.0 + 1e-13
-
-
-@njit(cache=True)
-def retire_arcs(st, p):
-    """Take p's current pseudo-input arcs out of C' (their points stay in P' as free points)."""
-    g = st.arcg[p] - 1
-    if st.arc0[p] < 0 or g < 0 or g >= S.N_ARC_GEN:
-        return
-    st.cnt[S.N_ARC_RETIRE] += 1
-    k = st.arcn[p]
-    for j in range(k):
-        rec = st.arc0[p] + g * k + j
-        v = st.arcv[rec]
-        for _ in range(1 << 30):
-            if v < 0:
-                break
-            nxt = -1
-            r = st.vinc[v]
-            while r >= 0:
-                if (r & 1) == 0 and st.sc[r >> 1] == rec:
-                    nxt = r >> 1
-                    break
-                r = st.inext[r]
-            if nxt < 0:
-                break
-            b = st.sb[nxt]
-            inc_remove(st.vinc, st.inext, v, nxt, 0)
-            inc_remove(st.vinc, st.inext, b, nxt, 1)
-            st.sc[nxt] = -1  # dead: skipped if it is still in the subcurve stack
-            v = b
-        st.arcv[rec] = -1
-
-
-@njit(cache=True)
-def _ball_sectors(st, p, ang, far, reg):
-    """The curves leaving lopped point p, by angle: ``ang[j]`` the direction of ball point
-    ``far[j]``, ``reg[j]`` the region of the sector from it counter-clockwise to the next.
-    Returns their number, or -1 when they do not match the corner's set-up."""
-    k = st.arcn[p]
-    px, py = st.xy[p, 0], st.xy[p, 1]
-    n = 0
-    r = st.vinc[p]
-    while r >= 0:
-        s = r >> 1
-        if n >= k:
-            return -1
-        f = st.sb[s] if (r & 1) == 0 else st.sa[s]
-        ang[n] = math.atan2(st.xy[f, 1] - py, st.xy[f, 0] - px)
-        far[n] = f
-        # the sector counter-clockwise of the curve is on its left when it leaves p
-        reg[n] = st.cleft[st.sc[s]] if (r & 1) == 0 else st.cright[st.sc[s]]
-        n += 1
-        r = st.inext[r]
-    if n != k or k < 2:
-        return -1
-    for i in range(1, n):  # insertion sort by angle
-        j = i
-        while j > 0 and ang[j - 1] > ang[j]:
-            ang[j - 1], ang[j] = ang[j], ang[j - 1]
-            far[j - 1], far[j] = far[j], far[j - 1]
-            reg[j - 1], reg[j] = reg[j], reg[j - 1]
-            j -= 1
-    return n
-
-
-@njit(cache=True)
-def _sector(ang, j, k):
-    """Start angle, angular width and number of pieces (each at most pi / 3) of sector j."""
-    t0 = ang[j]
-    t1 = ang[j + 1] if j + 1 < k else ang[0] + 2.0 * math.pi
-    gap = t1 - t0
-    npc = max(1, int(math.ceil(gap / (math.pi / 3.0) - 1e-9)))
-    return t0, gap, npc
-
-
-@njit(cache=True)
-def make_arcs(st, p, sbuf):
-    """Section 6: protect B(p) with pseudo-input arcs of radius d(p).
-
-    In every sector between two consecutive curves at p that lies in the domain, the arc of
-    dB(p) between their ball points becomes a subcurve of C' (on a circle record of its own,
-    so rule 12 splits it on the circle), cut into pieces of turning at most pi / 3 at
-    pseudo-midpoints. First, as the paper says: if a pseudo-midpoint would have a point nearer
-    than d(p) / 2, or would encroach a subcurve at least d(p) long, the ball must shrink again
-    (ARC_SHRINK, nothing made); a shorter encroached subcurve is split and the check redone.
-    """
-    if st.arc0[p] < 0 or st.arcg[p] >= S.N_ARC_GEN or st.bd2[p] <= 0.0:
-        return ARC_OK
-    k = st.arcn[p]
-    ang = np.empty(k)
-    far = np.empty(k, np.int64)
-    reg = np.empty(k, np.int64)
-    if _ball_sectors(st, p, ang, far, reg) < 0:
-        return ARC_OK
-    px, py = st.xy[p, 0], st.xy[p, 1]
-    d = math.sqrt(st.bd2[p]) * _ARC_PAD
-    for j in range(k):  # every curve must leave the ball at a ball point on dB(p)
-        r2 = _d2(st, far[j], px, py)
-        if not (st.bd2[p] <= r2 <= st.bd2[p] * (1.0 + 1e-9)):
-            return ARC_OK
-    for _ in range(64):
-        redo = False
-        for j in range(k):
-            if reg[j] < 0:
-                continue
-            t0, gap, npc = _sector(ang, j, k)
-            for i in range(1, npc):
-                th = t0 + i * gap / npc
-                x = px + d * math.cos(th)
-                y = py + d * math.sin(th)
-                kk = open_cavity(st, x, y, st.vtri[p])
-                if kk < 0:
-                    return ARC_SHRINK
-                near = np.inf
-                for q in range(kk):
-                    t = st.cav[q]
-                    for jj in range(3):
-                        w = st.tri[t, jj]
-                        if w >= 0:
-                            near = min(near, _d2(st, w, x, y))
-                if near < 0.25 * d * d:
-                    return ARC_SHRINK
-                ns = cavity_subcurves(st, kk, sbuf)
-                for q in range(ns):
-                    s = sbuf[q]
-                    a = st.sa[s]
-                    b = st.sb[s]
-                    if indiametral(st.xy[a, 0], st.xy[a, 1], st.xy[b, 0], st.xy[b, 1], x, y) <= 0.0:
-                        if (st.xy[a, 0] - st.xy[b, 0]) ** 2 + (st.xy[a, 1] - st.xy[b, 1]) ** 2 >= d * d:
-                            return ARC_SHRINK
-                        if not split_curve(st, s, -1, sbuf):
-                            return ARC_SHRINK
-                        redo = True
-                        break
-                if redo:
-                    break
-            if redo:
-                break
-        if not redo:
-            break
-    else:
-        return ARC_SHRINK
-    g = st.arcg[p]
-    for j in range(k):
-        if reg[j] < 0:
-            continue
-        t0, gap, npc = _sector(ang, j, k)
-        rec = st.arc0[p] + g * k + j
-        o = st.coff[rec]
-        st.cdata[o] = px
-        st.cdata[o + 1] = py
-        st.cdata[o + 2] = d
-        st.cdata[o + 3] = 0.0
-        st.cdata[o + 4] = 0.0
-        st.cdata[o + 5] = d
-        st.cleft[rec] = reg[j]
-        st.cright[rec] = reg[j]
-        a = far[j]
-        b = far[(j + 1) % k]
-        s = st.cnt[S.NS]
-        st.cnt[S.NS] = s + 1
-        st.sa[s] = a
-        st.sb[s] = b
-        st.sc[s] = rec
-        st.sta[s] = t0
-        st.stb[s] = t0 + gap
-        inc_add(st.vinc, st.inext, a, s, 0)
-        inc_add(st.vinc, st.inext, b, s, 1)
-        st.arcv[rec] = a
-        push_sub(st, s)
-        cur = s
-        for i in range(1, npc):
-            if insert_on_subcurve(st, cur, t0 + i * gap / npc, sbuf):
-                cur = st.cnt[S.NS] - 1
-                st.cnt[S.N_ARC_POINT] += 1
-                v = st.cnt[S.NV] - 1
-                st.bd2[p] = min(st.bd2[p], _d2(st, v, px, py))
-        push_sub(st, cur)
-    st.arcg[p] = g + 1
-    return ARC_OK
-
-
-@njit(cache=True, inline="always")
-def _arc_room(st, p, cap_v, cap_t, cap_s):
-    """Room for protect_ball at p: up to 8 ball shrinks (one point per curve each), 64 splits
-    of short subcurves and the arcs' own points."""
-    need = 10 * st.arcn[p] + 96
-    return (st.cnt[S.NV] + need < cap_v and st.cnt[S.NT] + 2 * need < cap_t
-            and st.cnt[S.NS] + need < cap_s)
-
-
-@njit(cache=True)
-def protect_ball(st, p, sbuf, work):
-    """make_arcs; when they do not fit, "split the ball again" as Section 6 says, halving d(p)
-    (SPLITBALL(p, 1/2): Lemma 4 holds for any factor in [1/2, 1), and halving needs fewer
-    rings of ball points than beta = 0.95 would), at most 8 times; then p keeps no arcs.
-    False if a shrink could not place its points."""
-    for _ in range(8):
-        if make_arcs(st, p, sbuf) == ARC_OK:
-            return True
-        if _narrowest_sector(st, p) < _HORN:
-            break  # a horn (curves tangent at p): a smaller ball only narrows it, see _HORN
-        if not split_ball(st, p, 0.5, np.inf, sbuf, work):
-            return False
-    st.arcg[p] = S.N_ARC_GEN
-    return True
-
-
-#: protect_ball does not halve a ball whose narrowest sector is below this (radians): where two
-#: curves are tangent at p the gap between their ball points is proportional to d(p), and the
-#: subcurves leaving a ball r times smaller must be split down to a gap r^2 times smaller (two
-#: circles tangent inside a box: 60,000 points and counting after eight halvings).
-_HORN = math.radians(2.0)
-
-
-@njit(cache=True)
-def _narrowest_sector(st, p):
-    """Smallest angle between consecutive curves' ball points around p (2 pi if unknown)."""
-    k = st.arcn[p]
-    ang = np.empty(k)
-    far = np.empty(k, np.int64)
-    reg = np.empty(k, np.int64)
-    if _ball_sectors(st, p, ang, far, reg) < 0:
-        return 2.0 * math.pi
-    best = 2.0 * math.pi
-    for j in range(k):
-        best = min(best, _sector(ang, j, k)[1])
-    return best
-
-
-# ---------------------------------------------------------------------------------------
 # regions
 # ---------------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def relabel_dirty(st):
     """Label every UNKNOWN triangle by flooding across non-subcurve edges.
 
@@ -681,7 +448,7 @@ def _set_region(st, u, label):
         push_tri(st, u, bk)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _propagate(st, n, label):
     """Carry a component's label (read off a subcurve's side, hence right) across non-subcurve
     edges into neighbours that disagree.
@@ -708,7 +475,7 @@ def _propagate(st, n, label):
             top += 1
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def mark_all_dirty(st):
     for t in range(st.cnt[S.NT]):
         if is_ghost(st.tri, t):
@@ -775,7 +542,7 @@ def requeue_bad(st):
 # set-up and the loop
 # ---------------------------------------------------------------------------------------
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def lop_corners(st, acute, cap2, sbuf, work):
     """Steps 3-9: d(p) = (sqrt 2 - 1) lfs_0(p) and SPLITBALL(p, 1) at every acute corner.
 
@@ -819,12 +586,8 @@ def run(st, sbuf, work, margin):
             near2 = nearest2(st, p)
             if near2 < st.bd2[p]:
                 if st.par[S.ARCS] == 1.0:
-                    if not _arc_room(st, p, cap_v, cap_t, cap_s):
-                        return GROW
-                    retire_arcs(st, p)
+                    return ARC_STEP  # the driver runs _arcs.step: shrink and re-protect B(p)
                 if not split_ball(st, p, beta, near2, sbuf, work):
-                    return STUCK
-                if st.par[S.ARCS] == 1.0 and not protect_ball(st, p, sbuf, work):
                     return STUCK
             else:
                 st.cnt[S.QB_LEN] -= 1
@@ -847,13 +610,7 @@ def run(st, sbuf, work, margin):
             continue
         if st.par[S.ARCS] == 1.0 and st.cnt[S.ARC_TODO] < st.cnt[S.N_IN]:
             # Section 6's arcs, once C' is free of encroachment: ball by ball, one per pass
-            p = st.cnt[S.ARC_TODO]
-            if not _arc_room(st, p, cap_v, cap_t, cap_s):
-                return GROW
-            st.cnt[S.ARC_TODO] = p + 1
-            if st.arc0[p] >= 0 and st.arcg[p] == 0 and not protect_ball(st, p, sbuf, work):
-                return STUCK
-            continue
+            return ARC_STEP
         if st.cnt[S.QT_LEN] > 0:  # rule 13, in its own tight loop
             st.cnt[S.LAST_KIND] = DOING_TRI
             code, s, t = tri_phase(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa,
@@ -862,7 +619,8 @@ def run(st, sbuf, work, margin):
                                    st.cnt, st.par, margin, st.skipped)
             if code == ENCROACH:
                 # step 26: SPLITCURVE(s) with no z (Assumption 1(2)); t goes back in the queue
-                if not split_curve(st, s, -1, sbuf):
+                # (np.int64(-1): a literal -1 would compile split_curve's call tree again)
+                if not split_curve(st, s, np.int64(-1), sbuf):
                     return STUCK
                 st.cnt[S.N_REJECT] += 1
                 bk = tri_bucket(st, t)

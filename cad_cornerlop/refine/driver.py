@@ -379,6 +379,12 @@ def _run(st, margin, work, progress=None, estimate=0):
     while True:
         st.cnt[S.BUDGET] = st.cnt[S.NV] + chunk if progress is not None else np.iinfo(np.int64).max
         status = K.run(st, sbuf, work, margin)
+        while status == K.ARC_STEP:  # Section 6's arcs (ball_arcs=True): a kernel of their own
+            from . import _arcs
+
+            status = _arcs.step(st, sbuf, work)
+            if status == _arcs.STEPPED:
+                status = K.run(st, sbuf, work, margin)
         if status == K.GROW:
             try:
                 st = S.grow(st, margin)
