@@ -36,6 +36,8 @@ _MAX_ITER = 400
 _EPS = 2.220446049250313e-16
 
 # Root-function modes of _g.
+# passed as np.int64(...): numba types a module constant as a literal, and each literal value
+# would compile _solve (and _g, and the curve evaluators) once more
 _BISECTOR, _ANGLE, _DISTANCE = 0, 1, 2
 
 
@@ -324,7 +326,7 @@ def split_bisector(kind, data, o, ta, tb):
     d2 = (bx - ax) * (bx - ax) + (by - ay) * (by - ay)
     if not d2 > 0.0:  # closed (sub)curve: chord of length zero
         return ta + 0.5 * (tb - ta)
-    return _solve(kind, data, o, ta, tb, -d2, d2, work, _BISECTOR, ax, ay, bx, by)
+    return _solve(kind, data, o, ta, tb, -d2, d2, work, np.int64(_BISECTOR), ax, ay, bx, by)
 
 
 @njit(cache=True)
@@ -352,7 +354,7 @@ def split_angle(kind, data, o, ta, tb, zx, zy):
     gb = wx * (y1 - zy) - wy * (x1 - zx)
     if not ((ga < 0.0 and gb > 0.0) or (ga > 0.0 and gb < 0.0)):
         return split_bisector(kind, data, o, ta, tb)
-    return _solve(kind, data, o, ta, tb, ga, gb, work, _ANGLE, wx, wy, zx, zy)
+    return _solve(kind, data, o, ta, tb, ga, gb, work, np.int64(_ANGLE), wx, wy, zx, zy)
 
 
 @njit(cache=True)
@@ -386,7 +388,7 @@ def param_at_distance(kind, data, o, ta, tb, d, from_start):
     # _g(ta), _g(tb): |P - Q| - d is -d at the anchor and chord - d > 0 at the other end
     ga = -d if from_start else chord - d
     gb = chord - d if from_start else -d
-    return _solve(kind, data, o, ta, tb, ga, gb, work, _DISTANCE, qx, qy, d, 0.0)
+    return _solve(kind, data, o, ta, tb, ga, gb, work, np.int64(_DISTANCE), qx, qy, d, 0.0)
 
 
 # --------------------------------------------------------------------------- packing

@@ -98,9 +98,11 @@ def _walk(xy, tri, nbr, x, y, t_start, stochastic, max_steps):
 def _locate(xy, tri, nbr, x, y, t_start):
     """:func:`locate` that also returns the zero mask of the final triangle (-1, 0 on failure)."""
     cap = tri.shape[0]
-    t, mask, ok = _walk(xy, tri, nbr, x, y, t_start, False, cap + 16)
+    # np.bool_, not a bare True / False: numba types a constant argument as a literal and
+    # compiles the callee (with its callees) once per literal value
+    t, mask, ok = _walk(xy, tri, nbr, x, y, t_start, np.bool_(False), cap + 16)
     if not ok:
-        t, mask, ok = _walk(xy, tri, nbr, x, y, t, True, 64 * cap + 1024)
+        t, mask, ok = _walk(xy, tri, nbr, x, y, t, np.bool_(True), 64 * cap + 1024)
     if not ok:
         return -1, 0
     return t, mask

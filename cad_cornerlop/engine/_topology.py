@@ -58,7 +58,7 @@ def back_index(nbr, n, t):
 @njit(cache=True)
 def ghost_index(tri, t):
     """Index of the ghost vertex ``-1`` in triangle ``t``, or -1 for a real triangle."""
-    return vertex_index(tri, t, -1)
+    return vertex_index(tri, t, np.int64(-1))  # np.int64: a literal -1 compiles it again
 
 
 @njit(cache=True)

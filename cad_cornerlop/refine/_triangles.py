@@ -105,7 +105,7 @@ def _skinny(ax, ay, bx, by, cx, cy, sin2):
     return sin2_min_angle(ax, ay, bx, by, cx, cy) < sin2
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
               qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin, skipped):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
