@@ -9,16 +9,23 @@
     cornerlop mesh A.poly -o A.vtu --max-area 0.01
     cornerlop mesh a.step b.step sketches/*.py -o out/ --jobs 2   # out/a.msh, out/b.msh, ...
     cornerlop demo [--airfoil] [-o DIR]
+    cornerlop compile                                       # every kernel, ahead of time
     cornerlop bench ...                                     # python -m cad_cornerlop.bench ...
 
 Errors (missing file, unreadable or non-planar shape, bad option) are one line on stderr and a
 non-zero exit status: 1 for input the mesher rejects, 2 for a bad command line; ``--debug``
-prints the traceback instead.
+prints the traceback instead. Ctrl-C at any moment (the imports included: this module imports
+only the standard library, and everything else is imported inside :func:`main`) prints
+``cornerlop: interrupted`` and exits with status 130, leaving no partly written output file.
+
+The first run compiles the numba kernels (cached on disk after that): the command says so on
+stderr while it happens, and the summary reports the compile time apart from the meshing time.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import math
 import os
@@ -110,10 +117,10 @@ def _preset_or_none(text):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``cornerlop`` (subcommands ``mesh``, ``info``, ``demo``, ``bench``)."""
+    """The argument parser of ``cornerlop`` (subcommands ``mesh``, ``info``, ``demo``, ``compile``, ``bench``)."""
     top = _Parser(prog="cornerlop", description="Quality triangular meshes of CAD sketches by "
                   "Ruppert's corner lopping (Pav & Walkington).")
-    sub = top.add_subparsers(dest="command", metavar="{mesh,info,demo,bench}", parser_class=_Parser)
+    sub = top.add_subparsers(dest="command", metavar="{mesh,info,demo,compile,bench}", parser_class=_Parser)
     sub.required = True
 
     m = sub.add_parser("mesh", help="mesh a CAD/.poly/python file", description="Mesh INPUT: "
@@ -153,6 +160,13 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--airfoil", action="store_true", help="the graded NACA 2412 airfoil")
     d.add_argument("-o", "--output-dir", metavar="DIR", default=".", help="where to write (default .)")
     _common(d)
+
+    c = sub.add_parser("compile", help="compile every numba kernel now (for images, CI caches, "
+                       "clusters)", description="Compile every numba kernel of the mesher ahead of "
+                       "time into the on-disk cache (the package's __pycache__, or a per-user "
+                       "cache directory when that is read-only; NUMBA_CACHE_DIR overrides both). "
+                       "Later runs, in any process, then start warm.")
+    _common(c)
 
     sub.add_parser("bench", help="benchmarks against Triangle and gmsh (python -m cad_cornerlop.bench)",
                    add_help=False)
@@ -294,6 +308,82 @@ def _choose_a_face(rows):
 
 
 # ---------------------------------------------------------------------------------------------
+# compilation and output files
+
+COMPILING = "compiling the meshing kernels, first run only (cached on disk after) ..."
+
+
+class _CompileWatch:
+    """Tells the user, once, when numba starts compiling a kernel, and adds up the wall time of
+    the compilations (the outermost ones: a kernel's compile includes its callees')."""
+
+    def __init__(self, args):
+        self.args = args
+        self.seconds = 0.0
+        self._depth = 0
+        self._start = 0.0
+        self._told = False
+
+    def on_start(self, event):
+        if self._depth == 0:
+            self._start = time.perf_counter()
+            if not self._told and not self.args.quiet:
+                _status(self.args, "")
+                sys.stderr.write(f"cornerlop: {COMPILING}\n")
+                sys.stderr.flush()
+                self._told = True
+        self._depth += 1
+
+    def on_end(self, event):
+        self._depth -= 1
+        if self._depth == 0:
+            self.seconds += time.perf_counter() - self._start
+
+
+@contextlib.contextmanager
+def _watch_compilation(args):
+    """A :class:`_CompileWatch` on numba's ``numba:compile`` event while the block runs."""
+    from numba.core import event
+
+    class Listener(_CompileWatch, event.Listener):
+        pass
+
+    watch = Listener(args)
+    with event.install_listener("numba:compile", watch):
+        yield watch
+
+
+def _compiled(seconds) -> str:
+    return f" (compiling {seconds:.2f} s, first run only)" if seconds > 0.005 else ""
+
+
+class _Outputs:
+    """Files being written: on any failure or Ctrl-C before :meth:`done`, the ones started are
+    removed, so no partly written file is left behind (a file that existed before is gone too:
+    it was being overwritten)."""
+
+    def __init__(self):
+        self._paths = []
+
+    def __enter__(self):
+        return self
+
+    def start(self, path):
+        self._paths.append(os.path.abspath(path))
+
+    def done(self):
+        self._paths = []
+
+    def __exit__(self, kind, exc, tb):
+        for path in self._paths:
+            try:
+                os.remove(path)
+            except OSError:
+                pass
+        return False
+
+
+# ---------------------------------------------------------------------------------------------
 # the subcommands
 
 
@@ -391,11 +481,16 @@ def cmd_mesh(args) -> int:
     if len(args.input) > 1 or args.jobs is not None or args.scheduler is not None:
         return cmd_mesh_many(args)
     args.input = args.input[0]
+    out = args.output or os.path.splitext(os.path.basename(args.input))[0] + ".msh"
+    _check_outputs(out, args.plot)
+    with _watch_compilation(args) as watch:
+        return _mesh_file(args, out, watch)
+
+
+def _mesh_file(args, out, watch) -> int:
     from .api import mesh
     from .errors import CornerlopError
 
-    out = args.output or os.path.splitext(os.path.basename(args.input))[0] + ".msh"
-    _check_outputs(out, args.plot)
     t0 = time.perf_counter()
     _status(args, f"reading {args.input} ...")
     try:
@@ -404,19 +499,26 @@ def cmd_mesh(args) -> int:
         _name_the_file(exc, args.input)
         raise
     t1 = time.perf_counter()
+    c1 = watch.seconds
     _status(args, f"meshing {len(prcc.curves)} curves ...")
     preset, kw = _mesh_options(args)
     m = mesh(prcc, preset, progress=_progress(args, t1), **kw)
     if info is not None:
         m.plane = info.plane
     t2 = time.perf_counter()
+    c2 = watch.seconds
     _status(args, "")
-    _write(m, out, args)
-    written = [out]
-    if args.plot:
-        m.plot(screenshot=args.plot)
-        written.append(args.plot)
-    _say(args, f"{summary(m, t2 - t1)} (reading {t1 - t0:.2f} s)", f"wrote {', '.join(written)}")
+    written = [out] + ([args.plot] if args.plot else [])
+    with _Outputs() as files:
+        files.start(out)
+        _write(m, out, args)
+        if args.plot:
+            files.start(args.plot)
+            m.plot(screenshot=args.plot)
+        files.done()
+    _say(args, f"{summary(m, t2 - t1 - (c2 - c1))}{_compiled(c2 - c1)} (reading {t1 - t0 - c1:.2f} s"
+         f"{', compiling ' + format(c1, '.2f') + ' s' if c1 > 0.005 else ''})",
+         f"wrote {', '.join(written)}")
     return 0
 
 
@@ -554,16 +656,35 @@ def cmd_demo(args) -> int:
         name, prcc, kw = "cornerlop_demo_airfoil", demo.naca4("2412"), {"size": demo.graded_size(0.015, 0.3, 0.25)}
     else:
         name, prcc, kw = "cornerlop_demo_plate", demo.plate_with_holes(), {"max_area": 0.02}
-    _status(args, "meshing (the first run compiles the kernels, about a minute) ...")
-    t0 = time.perf_counter()
-    m = mesh(prcc, **kw)
-    t1 = time.perf_counter()
+    with _watch_compilation(args) as watch:
+        _status(args, "meshing ...")
+        t0 = time.perf_counter()
+        m = mesh(prcc, **kw)
+        t1 = time.perf_counter()
     _status(args, "")
     msh = os.path.abspath(os.path.join(args.output_dir, name + ".msh"))
     png = os.path.abspath(os.path.join(args.output_dir, name + ".png"))
-    m.write(msh)
-    m.plot(screenshot=png)
-    _say(args, summary(m, t1 - t0), f"wrote {msh}", f"wrote {png}")
+    with _Outputs() as files:
+        files.start(msh)
+        m.write(msh)
+        files.start(png)
+        m.plot(screenshot=png)
+        files.done()
+    _say(args, summary(m, t1 - t0 - watch.seconds) + _compiled(watch.seconds), f"wrote {msh}",
+         f"wrote {png}")
+    return 0
+
+
+def cmd_compile(args) -> int:
+    from .precompile import compile_all
+
+    with _watch_compilation(args) as watch:
+        t0 = time.perf_counter()
+        report = compile_all()
+        t1 = time.perf_counter()
+    how = (f"compiled in {watch.seconds:.1f} s" if watch.seconds > 0.005
+           else f"all were cached already ({t1 - t0:.1f} s)")
+    _say(args, f"{report.n_kernels} kernels ready, {how}; cache: {', '.join(report.cache_dirs)}")
     return 0
 
 
@@ -609,7 +730,7 @@ def main(argv=None) -> int:
         if argv and argv[0] == "bench":
             return cmd_bench(argv[1:])
         args = build_parser().parse_args(argv)
-        return {"demo": cmd_demo, "info": cmd_info}.get(args.command, cmd_mesh)(args)
+        return {"demo": cmd_demo, "info": cmd_info, "compile": cmd_compile}.get(args.command, cmd_mesh)(args)
     except KeyboardInterrupt:
         sys.stderr.write("cornerlop: interrupted\n")
         return 130

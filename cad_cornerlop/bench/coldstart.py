@@ -53,6 +53,7 @@ from numba.core import event
 
 rows = collections.defaultdict(lambda: [0.0, 0])   # name -> [self CPU s, specialisations]
 stack = []                                          # [start CPU, time spent in nested compiles]
+sigs = collections.defaultdict(list)                # name -> argument types of each specialisation
 
 class Timer(event.Listener):
     def on_start(self, ev):
@@ -65,6 +66,7 @@ class Timer(event.Listener):
         key = d.py_func.__module__ + "." + d.py_func.__qualname__
         rows[key][0] += total - nested
         rows[key][1] += 1
+        sigs[key].append(ev.data["args"])
         if stack:
             stack[-1][1] += total
 
@@ -74,6 +76,13 @@ for key, (t, n) in sorted(rows.items(), key=lambda kv: -kv[1][0])[:TOP]:
     print(f"{t:8.2f} s  {n:3d}x  {key}")
 print(f"{sum(r[0] for r in rows.values()):8.2f} s  {sum(r[1] for r in rows.values()):3d}x  "
       f"all {len(rows)} functions (self compile time, specialisations)")
+print("functions compiled more than once, the arguments whose types differ:")
+for key, (t, n) in sorted(rows.items(), key=lambda kv: -kv[1][0]):
+    if n > 1 and key.startswith("cad_cornerlop"):
+        args = sigs[key]
+        diff = [i for i in range(min(map(len, args))) if len({str(a[i]) for a in args}) > 1]
+        print(f"  {key} ({t:.2f} s, {n}x): " + "; ".join(
+            f"arg {i}: " + " / ".join(sorted({str(a[i])[:40] for a in args})) for i in diff))
 """
 
 

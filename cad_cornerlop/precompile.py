@@ -1,0 +1,106 @@
+"""Compile every numba kernel ahead of time (``cornerlop compile``), and list what is compiled.
+
+numba compiles a kernel the first time it is called, with the argument types of that call, and
+caches the machine code on disk (``cache=True``): in the package's ``__pycache__``, or, when that
+is not writable (a system-wide or read-only install), in the per-user cache directory numba falls
+back to (``~/.cache/numba``); ``NUMBA_CACHE_DIR`` overrides both. The cache files are written
+atomically (a temporary file renamed into place), so processes starting at once each compile
+what they need and the last writer wins; none reads a half-written file.
+
+:func:`compile_all` runs small meshes that reach every kernel with the argument types real runs
+use (the options that have kernels of their own: smoothing, coarsening, optimal points, ball arcs,
+the angle-bisector split, a size function, NURBS and Python curves, the invariant checker), so
+that a later run in any process loads everything from the cache.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+
+
+@dataclass
+class Report:
+    """What :func:`compile_all` left in the cache."""
+
+    n_kernels: int  #: kernels with machine code (compiled now or loaded from the cache)
+    cache_dirs: list = field(default_factory=list)  #: where their cache files are
+    missing: list = field(default_factory=list)  #: kernels no workload reached ("module.name")
+
+
+def kernels():
+    """Every numba dispatcher defined in the package's imported modules: ``{"module.name": d}``
+    (the ``inline="always"`` ones excluded: they are compiled into their callers)."""
+    from numba.core.registry import CPUDispatcher
+
+    out = {}
+    for name, mod in list(sys.modules.items()):
+        if not (name == "cad_cornerlop" or name.startswith("cad_cornerlop.")) or mod is None:
+            continue
+        for attr, d in list(vars(mod).items()):
+            if (isinstance(d, CPUDispatcher) and d.py_func.__module__ == name
+                    and d.targetoptions.get("inline", "never") != "always"):
+                out[f"{name}.{attr}"] = d
+    return out
+
+
+def _import_kernel_modules():
+    import importlib
+
+    for mod in ("engine.delaunay", "engine._predicates", "refine.driver", "refine._coarsen",
+                "refine._smooth", "curves", "verify", "prcc"):
+        importlib.import_module(f"cad_cornerlop.{mod}")
+
+
+def _workloads():
+    """Small meshes, each a few milliseconds once compiled."""
+    import numpy as np
+
+    from . import demo
+    from .api import mesh
+    from .curves import CircleArc, EllipseArc, Line, PyCurve
+    from .engine import _predicates as P
+    from .engine.delaunay import delaunay
+    from .prcc import PRCC
+
+    rng = np.random.default_rng(0)
+    pts = rng.random((64, 2))
+    delaunay(pts)
+    a, b, c, d = (rng.random((8, 2)) for _ in range(4))
+    P.orient2d_many(a, b, c)
+    P.incircle_many(a, b, c, d)
+    P.indiametral_many(a, b, c)
+    P.orient2d(0.0, 0.0, 1.0, 0.0, 0.0, 1.0)
+    P.incircle(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 0.5)
+    P.indiametral(0.0, 0.0, 2.0, 0.0, 1.0, 0.5)
+
+    plate = demo.plate_with_holes()
+    for opts in (dict(max_area=0.05),  # the default path: lines and arcs
+                 dict(max_area=0.05, min_angle=30.0, steiner="optimal", coarsen=2, smooth=2),
+                 dict(split="angle", ball_arcs=True, min_angle=25.0)):
+        mesh(plate, **opts).verify()
+    # an acute corner (lopped, with ball arcs), an ellipse and a size function
+    wedge = PRCC.from_faces([[[Line((0, 0), (1, 0)),
+                               EllipseArc((0, 0), (1, 0), (0, 0.4), 0.0, math.pi / 2),
+                               Line((0, 0.4), (0, 0))]]])
+    mesh(wedge, ball_arcs=True, smooth=1, coarsen=1, size=lambda x, y: 0.05 + 0.2 * x).verify()
+    mesh(wedge, min_angle=30.0, split="angle", steiner="optimal").quality()
+    # NURBS with a graded size function
+    mesh(demo.naca4(), size=demo.graded_size(0.05, 0.4, 0.5)).verify()
+    # a curve evaluated in Python (an OCC edge, say): the kernels' objmode callbacks
+    circle = PyCurve(lambda t: np.array([math.cos(t), math.sin(t)]),
+                     lambda t: np.array([-math.sin(t), math.cos(t)]), 0.0, 2.0 * math.pi,
+                     tv_bound_fn=lambda ta, tb: tb - ta)
+    mesh(PRCC.from_faces([[[circle], [CircleArc((0, 0), 0.3, 0.0, 2.0 * math.pi)]]]),
+         max_area=0.05).verify()
+
+
+def compile_all() -> Report:
+    """Compile (or load from the cache) every kernel; returns what is there and what is not."""
+    _import_kernel_modules()
+    _workloads()
+    ks = kernels()
+    done = {k: d for k, d in ks.items() if d.signatures}
+    dirs = sorted({d._cache._cache_path for d in done.values() if hasattr(d._cache, "_cache_path")})
+    return Report(len(done), dirs, sorted(set(ks) - set(done)))

@@ -1,0 +1,148 @@
+"""The first run: a cheap import, the compile notice and its time, Ctrl-C at any moment, and
+``cornerlop compile`` reaching every kernel."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import cad_cornerlop as cl
+from cad_cornerlop import cli
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _python(code, **kw):
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                          timeout=300, **kw)
+
+
+def test_import_loads_no_numba_and_compiles_nothing():
+    r = _python("import sys, cad_cornerlop as cl\n"
+                "print(sorted(m for m in ('numba', 'scipy', 'numpy') if m in sys.modules))\n"
+                "cl.Options\n"  # a public name imports its module on first use
+                "print('numpy' in sys.modules, 'numba' in sys.modules)")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split("\n")[:2] == ["[]", "True False"]
+
+
+def test_mesh_is_the_function_whatever_is_imported_first():
+    # importing the submodule cad_cornerlop.mesh sets the package attribute of that name
+    r = _python("import cad_cornerlop.mesh, cad_cornerlop.io, sys, cad_cornerlop as cl\n"
+                "print(callable(cl.mesh), type(sys.modules['cad_cornerlop.mesh']).__name__,\n"
+                "      cl.mesh.__module__, cl.Mesh.__module__)")
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.split() == ["True", "module", "cad_cornerlop.api", "cad_cornerlop.mesh"]
+
+
+def test_compile_watch_tells_once_and_times(capsys):
+    from numba import njit
+
+    args = cli.build_parser().parse_args(["demo"])
+
+    def fresh(x):  # a new function: nothing cached, so calling it compiles
+        return x + 1
+
+    with cli._watch_compilation(args) as watch:
+        cl.delaunay(np.random.default_rng(0).random((10, 2)))  # compiled or cached: no matter
+        before = watch.seconds
+        f = njit(fresh)
+        assert f(1) == 2 and njit(lambda x: x * 2)(2) == 4
+    err = capsys.readouterr().err
+    assert watch.seconds > before
+    assert err.count(cli.COMPILING) == 1  # two compilations, one notice
+    with cli._watch_compilation(args) as idle:
+        assert f(2) == 3  # compiled already
+    assert idle.seconds == 0.0 and capsys.readouterr().err == ""
+
+
+def test_outputs_removes_partial_files(tmp_path):
+    part, keep = tmp_path / "part.msh", tmp_path / "keep.msh"
+    with pytest.raises(KeyboardInterrupt):
+        with cli._Outputs() as files:
+            files.start(part)
+            part.write_text("$MeshFormat\n")  # half written
+            raise KeyboardInterrupt
+    assert not part.exists()
+    with cli._Outputs() as files:
+        files.start(keep)
+        keep.write_text("done")
+        files.done()
+    assert keep.read_text() == "done"
+
+
+@pytest.mark.parametrize("delay", [0.3, 1.5, 4.0])
+def test_ctrl_c_at_any_moment(tmp_path, delay):
+    """SIGINT while importing, compiling or meshing: one line, status 130, no output file."""
+    poly = tmp_path / "sq.poly"
+    poly.write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
+    out = tmp_path / "sq.msh"
+    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               MPLBACKEND="Agg")
+    # 2e-7: ~6M triangles, well over the longest delay even on a fast machine
+    p = subprocess.Popen([sys.executable, "-m", "cad_cornerlop", "mesh", str(poly), "-o", str(out),
+                          "--max-area", "2e-7"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=env)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    stdout, stderr = p.communicate(timeout=300)
+    assert (p.returncode, stderr, stdout) == (130, "cornerlop: interrupted\n", "") or (
+        p.returncode == 130 and stderr.endswith("cornerlop: interrupted\n")
+        and set(stderr.splitlines()[:-1]) <= {f"cornerlop: {cli.COMPILING}"}), stderr
+    assert not out.exists()
+
+
+def test_compile_all_reaches_every_kernel():
+    from cad_cornerlop.precompile import compile_all, kernels
+
+    report = compile_all()
+    assert report.missing == []
+    assert report.n_kernels == len(kernels()) > 100
+    assert report.cache_dirs and all(os.path.isdir(d) for d in report.cache_dirs)
+
+
+def _python_references(roots):
+    """Names that plain Python code (not a jitted function) refers to, over the .py files."""
+    import ast
+
+    def jitted(fn):
+        return any("njit" in ast.unparse(d) for d in fn.decorator_list)
+
+    names = set()
+    for root in roots:
+        for dirpath, _, files in os.walk(root):
+            for f in files:
+                if not f.endswith(".py"):
+                    continue
+                stack = [(ast.parse(open(os.path.join(dirpath, f)).read()), False)]
+                while stack:
+                    node, inside = stack.pop()
+                    if isinstance(node, ast.FunctionDef) and jitted(node):
+                        inside = True
+                    if not inside and isinstance(node, ast.Name):
+                        names.add(node.id)
+                    if not inside and isinstance(node, ast.Attribute):
+                        names.add(node.attr)
+                    stack.extend((c, inside) for c in ast.iter_child_nodes(node))
+    return names
+
+
+def test_kernels_without_python_wrapper_are_not_called_from_python():
+    """A kernel compiled with no_cpython_wrapper (cheaper to compile) crashes if Python calls it:
+    no Python code in the package, the tests or the examples may refer to one."""
+    from cad_cornerlop.precompile import _import_kernel_modules, kernels
+
+    _import_kernel_modules()
+    import cad_cornerlop.refine._arcs  # noqa: F401
+
+    bare = {k.rsplit(".", 1)[1] for k, d in kernels().items()
+            if d.targetoptions.get("no_cpython_wrapper")}
+    used = _python_references([os.path.join(ROOT, d) for d in ("cad_cornerlop", "tests", "examples")])
+    assert len(bare) >= 10 and "split_curve" in bare
+    assert "run" in used and "tri_phase" not in used  # the scan sees driver's K.run(...)
+    assert bare & used == set()
