@@ -15,7 +15,6 @@ its first moment) loads neither numba nor scipy.
 import importlib
 import os
 import sys
-import tempfile
 import types
 
 __version__ = "0.1.0"
@@ -42,6 +41,8 @@ def _cache_fallback():
             return None
     except OSError:
         pass
+    import tempfile
+
     uid = os.getuid() if hasattr(os, "getuid") else "user"
     path = os.path.join(tempfile.gettempdir(), f"cad_cornerlop-numba-{uid}")
     try:

@@ -76,24 +76,33 @@ def test_outputs_removes_partial_files(tmp_path):
     assert keep.read_text() == "done"
 
 
-@pytest.mark.parametrize("delay", [0.3, 1.5, 4.0])
+@pytest.mark.parametrize("delay", [0.2, 1.0, 3.0])
 def test_ctrl_c_at_any_moment(tmp_path, delay):
-    """SIGINT while importing, compiling or meshing: one line, status 130, no output file."""
+    """SIGINT while importing, compiling or meshing: one line, status 130, no output file.
+
+    The child runs what the ``cornerlop`` console script runs, saying "r" once it has imported
+    ``cad_cornerlop.cli`` (the standard library and the package's ``errors.py``: a SIGINT before
+    that, in Python's own start-up, is the interpreter's to report); every other import (numpy,
+    numba, scipy, the kernels) happens inside ``main``. The signal comes ``delay`` s later (at
+    least 0.2 s: the child must have got from its print into ``main``)."""
     poly = tmp_path / "sq.poly"
     poly.write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
     out = tmp_path / "sq.msh"
     env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""),
                MPLBACKEND="Agg")
     # 2e-7: ~6M triangles, well over the longest delay even on a fast machine
-    p = subprocess.Popen([sys.executable, "-m", "cad_cornerlop", "mesh", str(poly), "-o", str(out),
-                          "--max-area", "2e-7"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, env=env)
+    code = ("import sys\nfrom cad_cornerlop.cli import main\n"
+            "sys.stdout.write('r\\n'); sys.stdout.flush()\n"
+            f"sys.exit(main(['mesh', {str(poly)!r}, '-o', {str(out)!r}, '--max-area', '2e-7']))")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=env)
+    assert p.stdout.readline() == "r\n"
     time.sleep(delay)
     p.send_signal(signal.SIGINT)
     stdout, stderr = p.communicate(timeout=300)
-    assert (p.returncode, stderr, stdout) == (130, "cornerlop: interrupted\n", "") or (
-        p.returncode == 130 and stderr.endswith("cornerlop: interrupted\n")
-        and set(stderr.splitlines()[:-1]) <= {f"cornerlop: {cli.COMPILING}"}), stderr
+    assert p.returncode == 130 and stdout == "", (p.returncode, stdout, stderr)
+    lines = stderr.splitlines()
+    assert lines[-1] == "cornerlop: interrupted" and set(lines[:-1]) <= {f"cornerlop: {cli.COMPILING}"}, stderr
     assert not out.exists()
 
 
