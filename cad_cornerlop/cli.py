@@ -15,7 +15,8 @@
 Errors (missing file, unreadable or non-planar shape, bad option) are one line on stderr and a
 non-zero exit status: 1 for input the mesher rejects, 2 for a bad command line; ``--debug``
 prints the traceback instead. Ctrl-C at any moment (the imports included: this module imports
-only the standard library, and everything else is imported inside :func:`main`) prints
+only the standard library and the package's ``batch.py`` and ``errors.py``, which import only the
+standard library; everything else is imported inside :func:`main`) prints
 ``cornerlop: interrupted`` and exits with status 130, leaving no partly written output file.
 
 The first run compiles the numba kernels (cached on disk after that): the command says so on

@@ -13,7 +13,7 @@ import pytest
 import shapely
 
 import cad_cornerlop as cl
-from cad_cornerlop.cli import main
+from cad_cornerlop.cli import COMPILING, main
 
 SUMMARY = re.compile(r"^(\d+) points, (\d+) triangles, angles ([\d.]+)\.\.([\d.]+) deg .*?(\d+) lopped corners, [\d.]+ s")
 
@@ -44,9 +44,16 @@ POLY_TEXT = """# rectangle with a square hole
 
 
 def run(argv, capsys):
+    """``cornerlop argv``: (status, stdout, stderr without the compile notice).
+
+    On a cold kernel cache the command says once, as a line of its own on stderr, that it is
+    compiling; a test's check of stderr must hold whether the kernels are cached or not, so the
+    notice (that exact line, at most once, first) is taken out and everything else is kept."""
     rc = main([str(a) for a in argv])
     out, err = capsys.readouterr()
-    return rc, out, err
+    notice = f"cornerlop: {COMPILING}\n"
+    assert err.count(notice) <= 1 and (notice not in err or err.startswith(notice)), err
+    return rc, out, err.replace(notice, "", 1)
 
 
 def tri_areas(m):
