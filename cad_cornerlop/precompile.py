@@ -45,6 +45,18 @@ def kernels():
     return out
 
 
+#: Kernels only the tests call (they check the engine piece by piece): ``cornerlop compile``
+#: leaves them to the test run.
+TEST_ONLY = frozenset({
+    "cad_cornerlop.curves._eval.curve_tangent",
+    "cad_cornerlop.engine._insert.insert_flip",
+    "cad_cornerlop.engine._insert._legalize",
+    "cad_cornerlop.engine._topology.check_topology",
+    "cad_cornerlop.engine._topology.grow_tri",
+    "cad_cornerlop.engine._topology.grow_vertices",
+})
+
+
 def _import_kernel_modules():
     import importlib
 
@@ -94,6 +106,27 @@ def _workloads():
                      tv_bound_fn=lambda ta, tb: tb - ta)
     mesh(PRCC.from_faces([[[circle], [CircleArc((0, 0), 0.3, 0.0, 2.0 * math.pi)]]]),
          max_area=0.05).verify()
+    # smoothing's fallback when a flip cascade outgrows its stack (rare): the driver's types
+    from .engine.delaunay import build
+    from .refine._smooth import repair_all
+
+    tri, nbr, vtri, nt, _ = build(pts)
+    none = np.full(len(pts), -1, np.int64)
+    repair_all(np.ascontiguousarray(pts), tri, nbr, vtri, none, np.empty(0, np.int64),
+               np.empty(0, np.int64), np.empty(0, np.int64), np.full(len(tri), np.inf), int(nt),
+               np.zeros(len(tri), np.bool_))
+
+
+def _ready(d) -> bool:
+    """Has kernel ``d`` machine code: compiled in this process, or in the disk cache for its
+    current source? (A kernel loaded from the cache brings its callees' code along, so they are
+    not compiled again and have no signatures here; their own cache entries are what count.)"""
+    if d.signatures:
+        return True
+    try:
+        return bool(d._cache._cache_file._load_index())  # {} when absent or for an older source
+    except (AttributeError, OSError, EOFError):
+        return False
 
 
 def compile_all() -> Report:
@@ -101,6 +134,6 @@ def compile_all() -> Report:
     _import_kernel_modules()
     _workloads()
     ks = kernels()
-    done = {k: d for k, d in ks.items() if d.signatures}
+    done = {k: d for k, d in ks.items() if _ready(d)}
     dirs = sorted({d._cache._cache_path for d in done.values() if hasattr(d._cache, "_cache_path")})
-    return Report(len(done), dirs, sorted(set(ks) - set(done)))
+    return Report(len(done), dirs, sorted(set(ks) - set(done) - TEST_ONLY))

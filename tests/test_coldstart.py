@@ -107,11 +107,13 @@ def test_ctrl_c_at_any_moment(tmp_path, delay):
 
 
 def test_compile_all_reaches_every_kernel():
-    from cad_cornerlop.precompile import compile_all, kernels
+    from cad_cornerlop.precompile import TEST_ONLY, compile_all, kernels
 
     report = compile_all()
     assert report.missing == []
-    assert report.n_kernels == len(kernels()) > 100
+    ks = kernels()
+    assert TEST_ONLY <= set(ks)  # the exceptions are kernels that exist
+    assert len(ks) - len(TEST_ONLY) <= report.n_kernels <= len(ks) and report.n_kernels > 100
     assert report.cache_dirs and all(os.path.isdir(d) for d in report.cache_dirs)
 
 
