@@ -247,7 +247,7 @@ def _orient2d_expansion(ax, ay, bx, by, cx, cy):
     if acxt == 0.0 and bcxt == 0.0 and acyt == 0.0 and bcyt == 0.0:
         return _difference_of_products(acx, bcy, acy, bcx)
     w = np.empty(44)
-    n = _cross(w, 0, 16, acx, acxt, bcy, bcyt, acy, acyt, bcx, bcxt)
+    n = _cross(w, np.int64(0), np.int64(16), acx, acxt, bcy, bcyt, acy, acyt, bcx, bcxt)
     return w[n - 1]
 
 
@@ -260,7 +260,7 @@ def _indiametral_expansion(ax, ay, bx, by, px, py):
     if apxt == 0.0 and bpxt == 0.0 and apyt == 0.0 and bpyt == 0.0:
         return _difference_of_products(apx, bpx, -apy, bpy)
     w = np.empty(44)
-    n = _cross(w, 0, 16, apx, apxt, bpx, bpxt, -apy, -apyt, bpy, bpyt)
+    n = _cross(w, np.int64(0), np.int64(16), apx, apxt, bpx, bpxt, -apy, -apyt, bpy, bpyt)
     return w[n - 1]
 
 
@@ -328,7 +328,8 @@ def _incircle_expansion(ax, ay, bx, by, cx, cy, dx, dy):
             return det
     nc = 4 if exact else 16             # components of a cross term
     nl = 8 * nc if exact else 32 * nc   # components of a lifted term
-    bc, ca, ab = 0, nc, 2 * nc          # layout of the workspace
+    bc, ca, ab = np.int64(0), nc, 2 * nc  # layout of the workspace (np.int64: a literal 0
+    #                                     would compile _cross/_lifted once more)
     adet, bdet, cdet = 3 * nc, 3 * nc + nl, 3 * nc + 2 * nl
     abdet = 3 * nc + 3 * nl
     det = abdet + 2 * nl
@@ -434,7 +435,7 @@ def _bigint_sign(coords, monomials, signs):
     for j in range(monomials.shape[0]):
         sign = signs[j]
         shift = 0
-        plen = 0
+        plen = np.int64(0)  # not a literal: _mul_limbs would be compiled for Literal[int](0) too
         for t in range(deg):
             m = mant[monomials[j, t]]
             if m == 0:

@@ -93,7 +93,7 @@ def init_triangle(tri, nbr, vtri, a, b, c):
     vtri[a] = 0
     vtri[b] = 0
     vtri[c] = 0
-    return 4
+    return np.int64(4)  # a literal 4 would make split3/split4 compile once more
 
 
 @njit(cache=True)

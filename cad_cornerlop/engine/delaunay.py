@@ -62,15 +62,17 @@ def _first_triangle(xy):
     return 0, b, c
 
 
-def _triangulate(xy, brio_first_round):
-    """Build in spatial order; the state comes back in sorted ids, int32 when that fits."""
+def _triangulate(xy, brio_first_round, wide=False):
+    """Build in spatial order; the state comes back in sorted ids, int32 when that fits (and
+    not ``wide``: the refinement's kernels are int64, and an int32 build would compile the
+    walk, the cavity and the topology a second time on its first mesh)."""
     a, b, c = _first_triangle(xy)
     n = xy.shape[0]
     order = brio_order(xy, grid_bits(n), brio_first_round)
     xs = gather_rows(xy, order)
     ia, ib, ic = (int(np.flatnonzero(order == i)[0]) for i in (a, b, c))
     cap = 2 * n + 4
-    idt = np.int32 if cap < 2**31 - 1 else np.int64
+    idt = np.int32 if cap < 2**31 - 1 and not wide else np.int64
     tri = np.empty((cap, 3), dtype=idt)
     nbr = np.empty((cap, 3), dtype=idt)
     vtri = np.empty(n, dtype=idt)
@@ -109,7 +111,7 @@ def build(points, *, brio_first_round=BRIO_FIRST_ROUND):
         Not an ``(n, 2)`` array, non-finite values, fewer than 3 distinct points, all collinear.
     """
     xy = _as_points(points)
-    order, tri, nbr, vtri_s, nt, same_s = _triangulate(xy, brio_first_round)
+    order, tri, nbr, vtri_s, nt, same_s = _triangulate(xy, brio_first_round, wide=True)
     relabel = np.append(order, -1)  # sorted id -> original id; index -1 keeps the ghost at -1
     tri = relabel[tri[:nt]]
     nbr = nbr[:nt].astype(np.int64)

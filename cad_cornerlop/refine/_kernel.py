@@ -566,8 +566,9 @@ def lop_corners(st, acute, cap2, sbuf, work):
 
 
 @njit(cache=True)
-def run(st, sbuf, work, margin):
-    """Execute rules 11-13 by priority until none applies (or GROW / CAP / STUCK)."""
+def run(st, sbuf, work, margin, optimal):
+    """Execute rules 11-13 by priority until none applies (or GROW / CAP / STUCK).
+    ``optimal``: None, or True for ``steiner="optimal"`` (see ``_triangles.tri_phase``)."""
     cap_v = len(st.xy)
     cap_t = len(st.tri)
     cap_s = len(st.sa)
@@ -616,7 +617,7 @@ def run(st, sbuf, work, margin):
             code, s, t = tri_phase(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa,
                                    st.sb, st.treg, st.tmax, st.tq, st.mark, st.cav, st.newt,
                                    st.qe, st.qn, st.qeb, st.qhead, st.bd2, st.hgrid, st.hpar, st.regmax,
-                                   st.cnt, st.par, margin, st.skipped)
+                                   st.cnt, st.par, margin, st.skipped, optimal)
             if code == ENCROACH:
                 # step 26: SPLITCURVE(s) with no z (Assumption 1(2)); t goes back in the queue
                 # (np.int64(-1): a literal -1 would compile split_curve's call tree again)

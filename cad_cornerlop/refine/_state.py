@@ -136,6 +136,13 @@ def _grown(a: np.ndarray, cap: int, fill) -> np.ndarray:
     return out
 
 
+def _own(a, dtype):
+    """``a`` as a C-contiguous, aligned, writable array of ``dtype`` (copied only if need be).
+    A read-only array (``np.broadcast_to``, a frozen input) is another numba type: the kernels
+    and their whole call tree would compile again for it."""
+    return np.require(a, dtype, ("C", "A", "W"))
+
+
 def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=None, hpar=None,
              arcs=None) -> State:
     """Empty state with the given capacities; ``curves`` is ``(kind, off, data, left, right, maxlen2)``,
@@ -180,20 +187,20 @@ def allocate(n_in, cap_v, cap_t, cap_s, curves, regmax, par, max_points, hgrid=N
         bd2=np.zeros(n_in),
         bq=np.zeros(n_in, i8),
         qb=np.zeros(n_in, i8),
-        arc0=np.full(n_in, -1, i8) if arcs is None else np.ascontiguousarray(arcs[0], i8),
-        arcn=np.zeros(n_in, i8) if arcs is None else np.ascontiguousarray(arcs[1], i8),
+        arc0=np.full(n_in, -1, i8) if arcs is None else _own(arcs[0], i8),
+        arcn=np.zeros(n_in, i8) if arcs is None else _own(arcs[1], i8),
         arcg=np.zeros(n_in, i8),
-        ckind=np.ascontiguousarray(ckind, i8),
-        coff=np.ascontiguousarray(coff, i8),
-        cdata=np.ascontiguousarray(cdata, np.float64),
-        cleft=np.ascontiguousarray(cleft, i8),
-        cright=np.ascontiguousarray(cright, i8),
-        cmaxlen2=np.ascontiguousarray(cmaxlen2, np.float64),
+        ckind=_own(ckind, i8),
+        coff=_own(coff, i8),
+        cdata=_own(cdata, np.float64),
+        cleft=_own(cleft, i8),
+        cright=_own(cright, i8),
+        cmaxlen2=_own(cmaxlen2, np.float64),
         arcv=np.full(len(ckind), -1, i8),
-        regmax=np.ascontiguousarray(regmax, np.float64),
-        hgrid=np.full((1, 1), np.inf) if hgrid is None else np.ascontiguousarray(hgrid, np.float64),
-        hpar=np.zeros(4) if hpar is None else np.ascontiguousarray(hpar, np.float64),
-        par=np.ascontiguousarray(par, np.float64),
+        regmax=_own(regmax, np.float64),
+        hgrid=np.full((1, 1), np.inf) if hgrid is None else _own(hgrid, np.float64),
+        hpar=np.zeros(4) if hpar is None else _own(hpar, np.float64),
+        par=_own(par, np.float64),
         cnt=cnt,
     )
 

@@ -107,8 +107,12 @@ def _skinny(ax, ay, bx, by, cx, cy, sin2):
 
 @njit(cache=True, no_cpython_wrapper=True)
 def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
-              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin, skipped):
+              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin, skipped, optimal):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
+
+    ``optimal`` is None, or True for ``steiner="optimal"``: with None numba prunes the branch
+    before typing it, so a mesh that does not ask for optimal points never compiles
+    ``_steiner.optimal_point`` (a tenth of the first mesh's compile time).
 
     Returns ``(code, s, t)``: EMPTY, STOP, or ENCROACH with the subcurve s to split for the
     (still queued-worthy) triangle t.
@@ -117,7 +121,6 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
     cap_t = tri.shape[0]
     sin2 = par[S.SIN_KAPPA] ** 2
     offc = par[S.OFFCENTER]
-    optimal = par[S.STEINER] == 1.0
     b2 = 0.25 / sin2 if sin2 > 0.0 else 0.0
     ofloor = par[S.OPT_FLOOR]
     exp0 = int(par[S.EXP0])
@@ -140,10 +143,12 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         if bad_bucket(ax, ay, bx, by, cx, cy, sin2, tmax[t], exp0, S.N_BUCKET) < 0:
             continue
         found = False
-        if optimal and _skinny(ax, ay, bx, by, cx, cy, sin2):
-            x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav, bd2,
-                                        cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy, b2, sin2,
-                                        ofloor)
+        x = y = 0.0
+        if optimal is not None:  # pruned at compile time when None
+            if _skinny(ax, ay, bx, by, cx, cy, sin2):
+                x, y, found = optimal_point(xy, tri, nbr, vinc, inext, sa, sb, treg, mark, cav,
+                                            bd2, cnt, S.STAMP, n_in, t, ax, ay, bx, by, cx, cy,
+                                            b2, sin2, ofloor)
         if not found:
             x, y, _ = steiner_point(ax, ay, bx, by, cx, cy, offc)
         ccx, ccy, _ = steiner_point(ax, ay, bx, by, cx, cy, 0.0)  # the circumcentre

@@ -376,15 +376,16 @@ def _run(st, margin, work, progress=None, estimate=0):
     pause every ~2% of ``estimate`` points to call ``progress(points, estimate)``."""
     sbuf = np.empty(len(st.sa), np.int64)
     chunk = max(20_000, estimate // 50)
+    optimal = True if st.par[S.STEINER] == 1.0 else None  # None: optimal points not compiled
     while True:
         st.cnt[S.BUDGET] = st.cnt[S.NV] + chunk if progress is not None else np.iinfo(np.int64).max
-        status = K.run(st, sbuf, work, margin)
+        status = K.run(st, sbuf, work, margin, optimal)
         while status == K.ARC_STEP:  # Section 6's arcs (ball_arcs=True): a kernel of their own
             from . import _arcs
 
             status = _arcs.step(st, sbuf, work)
             if status == _arcs.STEPPED:
-                status = K.run(st, sbuf, work, margin)
+                status = K.run(st, sbuf, work, margin, optimal)
         if status == K.GROW:
             try:
                 st = S.grow(st, margin)
