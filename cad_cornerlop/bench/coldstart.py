@@ -3,11 +3,15 @@
 ``python -m cad_cornerlop.bench coldstart [--profile N] [--keep DIR]``
 
 Every stage runs in a fresh Python subprocess; the CPU time is the child's user + system time
-(``resource.getrusage(RUSAGE_CHILDREN)``), so a busy shared machine does not blur it. All stages
+(``resource.getrusage(RUSAGE_CHILDREN)``), which a busy shared machine blurs far less than wall
+time, though not entirely (``import cadquery`` took 3.4 and 5.7 s CPU in two runs here, 2026-12-17):
+compare the stages of one run, and runs on a quiet machine. All stages
 share one compiled-kernel cache directory (``NUMBA_CACHE_DIR``), empty at the start:
 
 - base: ``import numpy, numba, shapely`` (what the package cannot avoid);
-- import (cold): ``import cad_cornerlop``, cache empty; the goal is <= 3 s beyond base;
+- import (cold): ``import cad_cornerlop``, cache empty (it loads none of base), then with every
+  public name loaded (numpy, numba, scipy, shapely and the package's modules, nothing compiled);
+  the goal is <= 3 s beyond base;
 - cadquery: ``import cadquery`` alone;
 - first mesh (cold): the README's CadQuery plate, import + ``cl.mesh``, cache still empty
   (a separate empty cache from the import stage); goal <= 30 s beyond cadquery, aim 10;
@@ -43,6 +47,7 @@ assert m.n_triangles > 0
 STAGES = {
     "base": "import numpy, numba, shapely",
     "import": "import cad_cornerlop",
+    "names": "import cad_cornerlop as cl\nfor n in cl.__all__: getattr(cl, n)",
     "cadquery": "import cadquery",
     "mesh": PLATE,
 }
@@ -113,12 +118,14 @@ def main(argv=None):
 
     base, _ = _cpu(STAGES["base"], caches["import"])
     imp, _ = _cpu(STAGES["import"], caches["import"])
+    names, _ = _cpu(STAGES["names"], caches["import"])
     cq, _ = _cpu(STAGES["cadquery"], caches["mesh"])
     cold, _ = _cpu(STAGES["mesh"], caches["mesh"])
     warm, _ = _cpu(STAGES["mesh"], caches["mesh"])
     print("stage                          CPU s   beyond   goal")
     print(f"import numpy, numba, shapely  {base:7.2f}")
-    print(f"import cad_cornerlop (cold)   {imp:7.2f}  {imp - base:7.2f}   <= 3")
+    print(f"import cad_cornerlop (cold)   {imp:7.2f}            (loads none of them)")
+    print(f"  and every public name       {names:7.2f}  {names - base:7.2f}   <= 3")
     print(f"import cadquery               {cq:7.2f}")
     print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10)")
     print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5")
