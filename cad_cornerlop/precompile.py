@@ -8,7 +8,7 @@ atomically (a temporary file renamed into place), so processes starting at once 
 what they need and the last writer wins; none reads a half-written file.
 
 :func:`compile_all` runs small meshes that reach every kernel with the argument types real runs
-use (the options that have kernels of their own: smoothing, coarsening, optimal points, ball arcs,
+use (the options that have kernels of their own: smoothing, ODT steps, coarsening, optimal points, ball arcs,
 the angle-bisector split, a size function, NURBS and Python curves, the invariant checker), so
 that a later run in any process loads everything from the cache.
 """
@@ -89,7 +89,7 @@ def _workloads():
 
     plate = demo.plate_with_holes()
     for opts in (dict(max_area=0.05),  # the default path: lines and arcs
-                 dict(max_area=0.05, min_angle=30.0, steiner="optimal", coarsen=2, smooth=2),
+                 dict(max_area=0.05, min_angle=30.0, steiner="optimal", coarsen=2, smooth=2, odt=1),
                  dict(split="angle", ball_arcs=True, min_angle=25.0)):
         mesh(plate, **opts).verify()
     # an acute corner (lopped, with ball arcs), an ellipse and a size function
