@@ -8,9 +8,9 @@ atomically (a temporary file renamed into place), so processes starting at once 
 what they need and the last writer wins; none reads a half-written file.
 
 :func:`compile_all` runs small meshes that reach every kernel with the argument types real runs
-use (the options that have kernels of their own: smoothing, ODT steps, coarsening, optimal points, ball arcs,
-the angle-bisector split, a size function, NURBS and Python curves, the invariant checker), so
-that a later run in any process loads everything from the cache.
+use (the options that have kernels of their own: smoothing, ODT steps, coarsening, optimal
+points, ball arcs, the angle-bisector split, a size function, NURBS and Python curves, the
+invariant checker), so that a later run in any process loads everything from the cache.
 """
 
 from __future__ import annotations
