@@ -598,3 +598,16 @@ def test_edge_ids_of_many_holes_by_hashing():
     assert len(holes) == 400 and len(sides) == 4 and not set(holes) & set(sides)
     radius = {int(prcc.source[k]): c.radius for k, c in enumerate(prcc.curves) if hasattr(c, "radius")}
     assert set(holes) == set(radius) and set(radius.values()) == {0.3}
+
+
+def test_a_sketch_without_cadquerys_private_attributes_is_a_cad_error():
+    """The adapter reads Sketch._selection / _faces / _edges (CadQuery has no public accessor
+    for the faces while a selection is held): a CadQuery that renames them gives a clear error."""
+    from cad_cornerlop.cad import cadquery as adapter
+
+    class Sketch:  # what a renamed CadQuery Sketch would look like to the adapter
+        pass
+
+    Sketch.__module__ = "cadquery.sketch"
+    with pytest.raises(cl.CADError, match="has no _selection / _faces / _edges"):
+        adapter.to_shapes(Sketch())

@@ -7,6 +7,15 @@
 from ..errors import CADError
 
 
+_GONE = object()
+
+
+def _version():
+    import sys
+
+    return getattr(sys.modules.get("cadquery"), "__version__", "?")
+
+
 def is_cadquery(obj):
     """Whether ``obj`` is a CadQuery object (checked on its type's module, without importing CadQuery)."""
     return type(obj).__module__.split(".")[0] == "cadquery"
@@ -24,11 +33,18 @@ def to_shapes(obj, *, selection=False):
     """
     name = type(obj).__name__
     if name == "Sketch":
-        if selection and obj._selection is not None:
-            items = list(obj._selection)
-        elif obj._faces is not None and obj._faces.Faces():
-            items = [obj._faces]
-        elif obj._edges:
+        # CadQuery has no public accessor for a sketch's faces while it holds a selection
+        # (vals() gives the selection, reset() changes the user's object): its attributes,
+        # checked, so that a CadQuery that renames them gives an error, not a wrong face
+        sel, faces, edges = (getattr(obj, a, _GONE) for a in ("_selection", "_faces", "_edges"))
+        if _GONE in (sel, faces, edges):
+            raise CADError("this CadQuery version's Sketch has no _selection / _faces / _edges "
+                           f"(cadquery {_version()}): pass its faces instead, e.g. sketch.reset().vals()")
+        if selection and sel is not None:
+            items = list(sel)
+        elif faces is not None and faces.Faces():
+            items = [faces]
+        elif edges:
             raise CADError("the cadquery Sketch has edges but no faces: call .assemble() to make faces")
         else:
             raise CADError("the cadquery Sketch is empty")
