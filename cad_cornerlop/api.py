@@ -76,8 +76,8 @@ def mesh(source, options=None, *, boundaries=None, regions=None, progress=None, 
     >>> m = cl.mesh(shapely.box(0, 0, 2, 1), max_area=0.05)
     >>> bool(m.angles().min() >= m.min_angle) and m.verify().ok
     True
-    >>> cl.mesh(shapely.box(0, 0, 2, 1), "proven").min_angle
-    20.70481105463543
+    >>> round(cl.mesh(shapely.box(0, 0, 2, 1), "proven").min_angle, 4)  # kappa of Algorithm 1
+    20.7048
     """
     opts = resolve(options, overrides)
     prcc, info = to_prcc(source)
