@@ -115,8 +115,9 @@ def _refine(prcc, opts, progress):
         try:
             m = refine(prcc, other, progress=progress)
         except RefinementError as again:
-            raise RefinementError(f"{again} (after the {opts.preset_name!r} preset's own "
-                                  f"refinement failed too: {exc})", again.result) from again
+            raise RefinementError(f"{again} (this was the fallback to {opts.fallback!r}: the "
+                                  f"{opts.preset_name!r} settings could not finish either: {exc})",
+                                  again.result) from again
         m.fallback = f"{opts.fallback}: the {opts.preset_name!r} settings could not finish ({exc})"
         m.options = other
         return m
