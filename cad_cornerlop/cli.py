@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
-import math
 import os
 import sys
 import time
@@ -47,16 +46,6 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def _positive(text):
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (v > 0 and math.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
-    return v
-
-
 def _common(p):
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors")
     p.add_argument("--debug", action="store_true", help="show the traceback of an error")
@@ -69,7 +58,9 @@ def _face_option(p, verb):
 
 
 def _read_option(p):
-    p.add_argument("--read-timeout", type=_positive, metavar="S",
+    from .options import positive_number
+
+    p.add_argument("--read-timeout", type=positive_number, metavar="S",
                    help="seconds OCC may take to read a CAD file (default 60, plus 30 per MB)")
 
 

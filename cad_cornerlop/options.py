@@ -51,15 +51,16 @@ def _opt(default, doc, *, flag=None, factory=None):
     return field(default=default, metadata=meta)
 
 
-def _positive(text):
+def positive_number(text):
+    """A command-line value: a positive finite number (argparse's ``type=``)."""
     import argparse
 
     try:
         v = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
     if not (v > 0 and math.isfinite(v)):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a positive number")
+        raise argparse.ArgumentTypeError(f"expected a positive finite number, got {text!r}")
     return v
 
 
@@ -68,7 +69,7 @@ def _id_value(text):
     import argparse
 
     key, sep, val = text.rpartition("=")
-    v = _positive(val)
+    v = positive_number(val)
     if not sep:
         return v
     try:
@@ -92,13 +93,13 @@ class Options:
         "(small input angles) are exempt either way.",
         flag=dict(type=float, metavar="DEG", help="smallest angle kappa, degrees"))
     max_area: float | None = _opt(
-        None, "Global maximum triangle area.", flag=dict(type=_positive, metavar="A"))
+        None, "Global maximum triangle area.", flag=dict(type=positive_number, metavar="A"))
     size: object = _opt(
         None,
         "Target edge length: a number, or a callable ``size(x, y) -> h`` vectorised over arrays. "
         "A triangle is split while its area exceeds that of an equilateral triangle of side h at "
         "its centroid. The values must be positive and finite, and of the shape of ``x``.",
-        flag=dict(type=_positive, metavar="H", help="constant target edge length"))
+        flag=dict(type=positive_number, metavar="H", help="constant target edge length"))
     region_max_area: dict = _opt(
         None, "Maximum area per region id (face index), on top of ``max_area``.",
         factory=dict, flag=dict(type=_id_value, metavar="ID=A", action="append",
@@ -119,7 +120,7 @@ class Options:
         "smallest bound next to the curve, as gmsh meshes its curves at the target size first. "
         "None: curves are split only where encroached, by ``max_edge`` and ``max_deflection``, "
         "which leaves boundary edges up to ~1.4 times that side.",
-        flag=dict(type=_positive, metavar="F", help="curve edges at most F times the side of the "
+        flag=dict(type=positive_number, metavar="F", help="curve edges at most F times the side of the "
                   "equilateral triangle at the size bound"))
     max_deflection: float | None = _opt(
         None,
@@ -130,7 +131,7 @@ class Options:
         "as a largest edge length on each curve piece from its largest curvature k: "
         "``2 sqrt(2 delta / k - delta**2)``, the chord of a circle of radius 1/k whose sagitta "
         "is delta.",
-        flag=dict(type=_positive, metavar="D", help="largest distance of a boundary edge from its "
+        flag=dict(type=positive_number, metavar="D", help="largest distance of a boundary edge from its "
                   "curve (default 1e-3 of the model size)"))
     steiner: str = _opt(
         "offcenter",

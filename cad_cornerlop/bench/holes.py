@@ -25,6 +25,8 @@ import time
 
 import numpy as np
 
+from . import least_cpu
+
 #: What the stage table times: (module or class path, attribute, label). A missing one is skipped.
 _STAGES = (
     ("cad_cornerlop.cad.occ", "face_curves", "OCC faces to curves (occ.face_curves)"),
@@ -85,15 +87,6 @@ class _Timed:
         return classmethod(timed) if is_cm else timed
 
 
-def _cpu(f, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t = time.process_time()
-        out = f()
-        best = min(best, time.process_time() - t)
-    return best, out
-
-
 def sketch(n=80):
     """The CadQuery plate: 100 x 100 with an n x n array of holes of radius 0.3 at pitch 1.25."""
     import cadquery as cq
@@ -121,7 +114,7 @@ def bench_square(repeat, preset="proven"):
 
     prcc = from_triangle(square_with_polygon_hole())
     refine(prcc, Options.preset(preset, max_area=1e-3))  # warm (compilation)
-    t, m = _cpu(lambda: refine(prcc, Options.preset(preset, max_area=1e-6)), repeat)
+    t, m = least_cpu(lambda: refine(prcc, Options.preset(preset, max_area=1e-6)), repeat)
     print(f"square with a 256-gon hole, max_area 1e-06 ({preset}): {t:7.3f} s  {m.n_triangles} triangles")
     return t
 
@@ -164,8 +157,8 @@ def bench_plate(n, repeat, groups, cad, preset="proven"):
     if groups and cad:
         sk = res["cad"]["sk"]
         sel = sk.reset().edges("%CIRCLE").vals()
-        t_plain, _ = _cpu(lambda: cl.mesh(sk, preset), repeat)  # the same call without the group
-        t_group, mg = _cpu(lambda: cl.mesh(sk, preset, boundaries={"holes": sel}), repeat)
+        t_plain, _ = least_cpu(lambda: cl.mesh(sk, preset), repeat)  # the same call without the group
+        t_group, mg = least_cpu(lambda: cl.mesh(sk, preset, boundaries={"holes": sel}), repeat)
         res["cad"]["groups"] = (t_plain, t_group, len(mg.boundary_groups["holes"]))
     c0 = res[kinds[0]]
     print(f"\n== {n} x {n} holes in a 100 x 100 plate: {len(c0['prcc'].curves)} curves, "

@@ -15,9 +15,10 @@ from __future__ import annotations
 import argparse
 import os
 import tempfile
-import time
 
 import numpy as np
+
+from . import least_cpu
 
 #: (label, extension, Mesh.write keywords)
 FORMATS = [
@@ -31,15 +32,6 @@ FORMATS = [
     ("Medit", ".mesh", {}),
     ("MED", ".med", {}),
 ]
-
-
-def _least(f, repeat):
-    best, out = np.inf, None
-    for _ in range(repeat):
-        t = time.process_time()
-        out = f()
-        best = min(best, time.process_time() - t)
-    return best, out
 
 
 def sample_mesh(triangles, order):
@@ -70,8 +62,8 @@ def main(argv=None):
         for label, ext, kw in FORMATS:
             path = os.path.join(d, "m" + ext)
             try:
-                w, _ = _least(lambda: m.write(path, **kw), a.repeat)
-                r, back = _least(lambda: cl.read(path), a.repeat)
+                w, _ = least_cpu(lambda: m.write(path, **kw), a.repeat)
+                r, back = least_cpu(lambda: cl.read(path), a.repeat)
             except cl.CornerlopError as exc:  # a format that refuses this mesh (order 2)
                 print(f"  {label:16s} refused: {exc}")
                 continue
@@ -85,8 +77,8 @@ def main(argv=None):
         kind = "triangle" if m.order == 1 else "triangle6"
         mm = meshio.Mesh(np.c_[m.points, np.zeros(len(m.points))], [(kind, m.triangles)])
         path = os.path.join(d, "peer.msh")
-        w, _ = _least(lambda: meshio.write(path, mm, file_format="gmsh", binary=False), a.repeat)
-        r, _ = _least(lambda: meshio.read(path), a.repeat)
+        w, _ = least_cpu(lambda: meshio.write(path, mm, file_format="gmsh", binary=False), a.repeat)
+        r, _ = least_cpu(lambda: meshio.read(path), a.repeat)
         print(f"  {'meshio MSH 4.1':16s} {w:8.3f} {r:8.3f} {os.path.getsize(path) / 2**20:7.2f} MB  "
               "(the peer: triangles only, no groups)")
     return 0
