@@ -7,6 +7,7 @@ import os
 
 import numpy as np
 
+from ._gc import paused
 from .errors import CADError, InputError
 from .options import Options, fallback_options, resolve
 
@@ -80,6 +81,11 @@ def mesh(source, options=None, *, boundaries=None, regions=None, progress=None, 
     20.7048
     """
     opts = resolve(options, overrides)
+    with paused():
+        return _mesh(source, opts, boundaries, regions, progress)
+
+
+def _mesh(source, opts, boundaries, regions, progress):
     prcc, info = to_prcc(source)
     for groups in (boundaries, regions):
         _refuse_shared_selections(groups or {})

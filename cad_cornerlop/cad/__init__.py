@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._gc import paused
 from ..errors import CADError
 from . import build123d as _b3d
 from ._numbers import plain
@@ -93,6 +94,7 @@ class CadInfo:
         return out
 
 
+@paused()
 def from_cad(obj, *, plane=None, faces=None):
     """A PRCC of exact curves from a planar CAD sketch.
 

@@ -13,6 +13,7 @@ import os
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .._gc import paused
 from ..engine.delaunay import build
 from ..errors import RefinementError
 from ..mesh import Mesh
@@ -399,6 +400,7 @@ def _run(st, margin, work, progress=None, estimate=0):
         return st, status
 
 
+@paused()
 def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     """Mesh a PRCC with Algorithm 1; see :func:`cad_cornerlop.mesh` for the parameters.
 
