@@ -100,10 +100,12 @@ def test_outer_wire_is_occs_or_left_to_occ():
     assert fast is None
 
 
-def test_spline_pcurves_are_left_to_occ():
-    """A conic edge whose stored pcurve is a rational spline (as STEP files carry them): OCC boxes
-    it by its poles, beyond the conic's box, so the fast outer wire must not decide (review)."""
+def test_spline_pcurves_keep_the_geometric_outer_wire():
+    """A conic edge whose stored pcurve is a rational spline (as STEP files carry them): OCC
+    boxes it by its poles, so OCC's outer wire may differ; the fast path still picks the wire
+    that bounds the others (the order of the curves only), and the face meshes right."""
     cq = pytest.importorskip("cadquery")
+    import cad_cornerlop as cl
     from OCP.BRep import BRep_Builder, BRep_Tool
     from OCP.Geom2d import Geom2d_Circle, Geom2d_TrimmedCurve
     from OCP.Geom2dConvert import Geom2dConvert
@@ -112,24 +114,27 @@ def test_spline_pcurves_are_left_to_occ():
     from OCP.TopoDS import TopoDS
 
     from cad_cornerlop.cad import _shapes, occ
+    from occ_check import check_mesh
 
     sk = cq.Sketch().rect(4, 4).circle(1.95, mode="s").reset()
-    assert _outer(sk)[0] is not None  # lines and a circle: the fast path decides
+    before = _outer(sk)[0]
+    assert before is not None  # lines and a circle: the fast path decides
     face = occ.collect_faces(_shapes(sk))[0]
     ex, replaced = TopExp_Explorer(face, TopAbs_EDGE), 0
     while ex.More():
         e = TopoDS.Edge_s(ex.Current())
         ex.Next()
         pc = BRep_Tool.CurveOnSurface_s(e, face, 0.0, 1.0)
-        basis = pc.BasisCurve() if isinstance(pc, Geom2d_TrimmedCurve) else pc
-        assert occ._conic_pcurve(e, face)
-        if isinstance(basis, Geom2d_Circle):
+        if isinstance(pc.BasisCurve() if isinstance(pc, Geom2d_TrimmedCurve) else pc, Geom2d_Circle):
             BRep_Builder().UpdateEdge(e, Geom2dConvert.CurveToBSplineCurve_s(pc), face,
                                       BRep_Tool.Tolerance_s(e))
-            assert not occ._conic_pcurve(e, face)
             replaced += 1
     assert replaced == 1
-    assert _outer(face)[0] is None
+    after = _outer(face)[0]
+    assert after is not None and after.IsSame(before)  # the square's wire, not the hole's
+    m = cl.mesh(face, "proven")
+    m.verify()
+    check_mesh([face], m)
 
 
 def test_points_at_mixed_splines_is_point():
@@ -150,3 +155,29 @@ def test_points_at_mixed_splines_is_point():
             ref = np.array([_eval.curve_points(curves[c].kind, curves[c]._record, 0, np.array([s]), True)[0]
                             for c, s in zip(which, t)])
         assert np.array_equal(got, ref)
+
+
+def test_arc_chord_sagitta_is_twice_the_arcs_distance():
+    """Broad phase: an arc's inner chords get the sagitta in closed form, the others from the
+    middle point; each must be twice the curve's largest distance from its chord (a bound with
+    room), measured here on 200 points per chord."""
+    rng = np.random.default_rng(5)
+    curves = [CircleArc(rng.normal(size=2) * 10 ** rng.uniform(-2, 4), 10 ** rng.uniform(-3, 3),
+                        a, a + rng.uniform(0.3, 6.2)) for a in rng.uniform(-9, 9, 40)]
+    curves.append(EllipseArc((1.0, 2.0), (3.0, 0.0), (0.0, 0.5), 0.2, 2.9))
+    is_line = np.zeros(len(curves), bool)
+    points = val.endpoints(curves, is_line).reshape(-1, 2)
+    ends = np.arange(len(points)).reshape(-1, 2)
+    seg = val.segments(curves, ends, is_line, val.polylines(points, curves, ends, is_line))
+    s = np.linspace(0.0, 1.0, 200)
+    worst = []
+    for j in range(len(seg.cid)):
+        xy = val.curve_xy(curves[seg.cid[j]], seg.sa[j] + s * (seg.sb[j] - seg.sa[j]))
+        d, _ = val._point_seg(xy, np.repeat(seg.a[j:j + 1], len(s), 0), np.repeat(seg.b[j:j + 1], len(s), 0))
+        worst.append(d.max())
+    worst = np.array(worst)
+    ratio = seg.sag / worst
+    inner = (seg.k != 0) & (seg.k != seg.last) & (seg.cid < 40)
+    assert inner.sum() > 1000 and (~inner).sum() > 80  # both ways of bounding are exercised
+    assert np.all(ratio[inner] >= 1.999) and np.all(ratio[inner] <= 2.001)
+    assert np.all(ratio[~inner] >= 1.99)

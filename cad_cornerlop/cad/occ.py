@@ -31,7 +31,7 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
@@ -45,7 +45,6 @@ from OCP.GeomAbs import (
     GeomAbs_Plane,
 )
 from OCP.GCPnts import GCPnts_AbscissaPoint
-from OCP.Geom2d import Geom2d_Circle, Geom2d_Ellipse, Geom2d_Line, Geom2d_TrimmedCurve
 from OCP.GProp import GProp_GProps
 from OCP.gp import gp_Pnt, gp_Vec
 from OCP.IFSelect import IFSelect_RetDone
@@ -714,27 +713,25 @@ def _wire_order(faces, emap, rep, uniq, curves=None, fr=None, margin=None):
     return order + [k for k in uniq if k not in seen]
 
 
-def _conic_pcurve(edge, face) -> bool:
-    """Whether the edge's curve in the face's (u, v) plane, the one OCC boxes, is a line or a
-    conic (stored, or projected from a line or conic 3D curve), whose box is the conic's."""
-    pc = BRep_Tool.CurveOnSurface_s(edge, face, 0.0, 1.0)
-    if isinstance(pc, Geom2d_TrimmedCurve):
-        pc = pc.BasisCurve()
-    return isinstance(pc, (Geom2d_Line, Geom2d_Circle, Geom2d_Ellipse))
-
-
 def _outer_wire(face, wires, emap, curves, fr, margin):
-    """The wire ``BRepTools::OuterWire`` gives, where it is certain without asking OCC (which
-    bounds every edge's pcurve: 0.5 s on a face with 6,400 holes), else ``None``.
+    """The wire that bounds the others, from the exact curves, where that is certain, else
+    ``None`` (then ``BRepTools::OuterWire`` decides, which bounds every edge's pcurve: 0.5 s on a
+    face with 6,400 holes).
 
-    OCC takes the explorer's first wire, then any later one whose (u, v) box contains the
-    current one's. So the wire whose box contains every other wire's box, strictly, is the one
-    it finds. Here the boxes are in the plane's own (u, v) frame, from the exact curves: the
-    arc's box for the candidate (OCC's box encloses it), each other wire's curves' full conic
-    (or segment) box, which encloses whatever box OCC computes for them; strictly means by
-    ``margin`` on all four sides. Faces with other curves than lines and conics, or whose
-    pcurves are not lines and conics (a STEP file may store a conic edge's pcurve as a rational
-    spline, which OCC boxes by its poles): ``None``."""
+    The outer wire only sets the order the curves are numbered in (the outer loop first, as a
+    sketch is drawn), never a side or a region: those come from each edge's orientation in its
+    face. So this need not be OCC's pick, only the same on every run: the wire whose box contains
+    every other wire's box strictly (by ``margin`` on all four sides). The boxes are in the
+    plane's own (u, v) frame: the arc's box for the candidate, each other wire's curves' full
+    conic (or segment) box. It is OCC's pick too wherever the pcurves are lines and conics (OCC
+    takes the explorer's first wire, then any later one whose (u, v) box contains the current
+    one's); a STEP file may store a conic edge's pcurve as a rational spline, which OCC boxes by
+    its poles, and may then pick another wire (the curves are numbered in another order; the
+    mesh is as right). Faces with curves other than lines and conics: ``None``.
+
+    Measured on the 6,400-hole plate: asking OCC for each edge's pcurve type, to be OCC's pick
+    there too, cost 0.44 s of the 0.73 s this took (``BRep_Tool::CurveOnSurface`` projects the
+    3D curve anew on every call on a plane)."""
     if len(wires) == 1:
         return wires[0]
     pos = BRepAdaptor_Surface(face, False).Plane().Position()
@@ -750,8 +747,6 @@ def _outer_wire(face, wires, emap, curves, fr, margin):
             ex.Next()
             if c is None:
                 continue
-            if not _conic_pcurve(TopoDS.Edge_s(edge), face):
-                return None  # OCC boxes a spline pcurve by its poles: maybe beyond the conic's box
             n += 1
             if isinstance(c, Line):
                 seg.append((i, *c.start, *c.end))
@@ -1075,12 +1070,19 @@ def face_measures(face, adaptive=True):
     relative error of 1e-12; else its default Gauss points, 1e-13 from that on a plate of 6,400
     circular holes at 1/7 of the time, but 2e-6 off on rational splines), the length by
     ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held twice, a slit, counts
-    twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse)."""
+    twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse).
+
+    The area is taken of OCC's copy of the face (``BRepBuilderAPI_Copy``: the same geometry,
+    and OCC's area of it is the same to the last bit on the plates measured): a planar face's
+    edges need not store their curves in the plane's (u, v), and then ``GProp`` projects each
+    edge's 3D curve anew, more than once; the copy stores them. On a face with 6,400 holes: copy
+    0.38 s + area 0.09 s, against 0.95 s for the area of the face itself."""
     props = GProp_GProps()
+    copy = TopoDS.Face_s(BRepBuilderAPI_Copy(face, True, False).Shape())
     if adaptive:
-        BRepGProp.SurfaceProperties_s(face, props, 1e-12)
+        BRepGProp.SurfaceProperties_s(copy, props, 1e-12)
     else:
-        BRepGProp.SurfaceProperties_s(face, props)
+        BRepGProp.SurfaceProperties_s(copy, props)
     total = 0.0
     ex = TopExp_Explorer(face, TopAbs_EDGE)
     while ex.More():
