@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ._prcc_broadphase import BoxGrid
+from .curves._eval import ARC
 from .curves._many import pack, packable, points_at
 from .errors import GeometryError
 
@@ -185,18 +186,27 @@ def segments(curves, ends, is_line, polys):
         np.take(xy, a + 1, axis=0, out=B)
         np.take(ts, a, out=sa)
         np.take(ts, a + 1, out=sb)
-        tm = 0.5 * (sa + sb)  # each chord's middle parameter
         sub = [curves[c] for c in cs.tolist()]
         ok = packable(sub)
-        mid = np.empty((len(tm), 2))
-        fast = np.repeat(ok, m)
+        # a circular arc's chord between two of its points lies r (1 - cos(dt / 2)) from the arc
+        # at most: its sagitta, in closed form; the first and last chords end at the input points
+        # (within tol of the curve ends), so they are measured as the other curves' chords are
+        radius = np.array([c.radius if y and c.kind == ARC else np.nan for c, y in zip(sub, ok)])
+        arc = np.repeat(np.isfinite(radius), m) & (k != 0) & (k != last)
+        out.sag[nl:][arc] = 4.0 * np.repeat(radius, m)[arc] * np.sin(0.25 * (sb[arc] - sa[arc])) ** 2
+        rest = np.flatnonzero(~arc)
+        tm = 0.5 * (sa[rest] + sb[rest])  # each other chord's middle parameter
+        mid = np.empty((len(rest), 2))
+        which = np.repeat(np.arange(len(sub)), m)[rest]
+        fast = ok[which]
         if fast.any():  # packed curves in one compiled call, as points_on
             kind, off, data = pack([x for x, y in zip(sub, ok) if y])
-            mid[fast] = points_at(kind, off, data, np.repeat(np.cumsum(ok) - 1, m)[fast], tm[fast], False)
-        coff = np.cumsum(m) - m
-        for i in np.flatnonzero(~ok).tolist():
-            mid[coff[i]:coff[i] + m[i]] = curve_xy(sub[i], tm[coff[i]:coff[i] + m[i]])
-        out.sag[nl:] = 2.0 * _point_seg(mid, A, B)[0] + 1e-12 * np.linalg.norm(B - A, axis=1)
+            mid[fast] = points_at(kind, off, data, (np.cumsum(ok) - 1)[which[fast]], tm[fast], False)
+        for i in np.flatnonzero(~ok).tolist():  # which is sorted: curve i's chords are a run
+            here = slice(*np.searchsorted(which, [i, i + 1]))
+            mid[here] = curve_xy(sub[i], tm[here])
+        out.sag[nl:][rest] = 2.0 * _point_seg(mid, A[rest], B[rest])[0]
+        out.sag[nl:] += 1e-12 * np.hypot(B[:, 0] - A[:, 0], B[:, 1] - A[:, 1])
         out.cid[nl:] = np.repeat(cs, m)
         out.va[nl:] = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
         out.vb[nl:] = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
