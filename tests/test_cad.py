@@ -611,3 +611,14 @@ def test_a_sketch_without_cadquerys_private_attributes_is_a_cad_error():
     Sketch.__module__ = "cadquery.sketch"
     with pytest.raises(cl.CADError, match="has no _selection / _faces / _edges"):
         adapter.to_shapes(Sketch())
+
+
+def test_occ_face_area_is_exact_on_a_kinked_spline():
+    """``occ._area`` (the ``info`` table, wire nesting, face matching) on a quadratic B-spline
+    with a double knot, closed by a line: two parabolic arcs, each 2/3 of its control triangle
+    (0.3) inside the triangle (0,0) (1,2) (2,0), so the area is 2 - 0.4 = 1.6 exactly. GProp's
+    default Gauss points give 1.604."""
+    import cad_corpus
+
+    face = next(c for c in cad_corpus.CASES if c.name == "c3_bspline_c0_knot_acute").build()
+    assert occ._area(face) == pytest.approx(1.6, rel=1e-9)

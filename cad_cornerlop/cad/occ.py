@@ -166,8 +166,10 @@ def _xyz(p):
 
 
 def _area(face):
+    """OCC's area of ``face``, adaptive to 1e-9 relative (GProp's default Gauss points are
+    0.26% off on a spline with a C0 knot, 0.1% on text glyphs; this costs about 1 ms a face)."""
     props = GProp_GProps()
-    BRepGProp.SurfaceProperties_s(face, props)
+    BRepGProp.SurfaceProperties_s(face, props, 1e-9)
     return abs(props.Mass())
 
 
