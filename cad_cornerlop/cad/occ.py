@@ -1074,11 +1074,12 @@ def face_measures(face, adaptive=True):
     ``GCPnts_AbscissaPoint`` on each edge the face holds (an edge held twice, a slit, counts
     twice; ``GProp``'s fixed-point length is 0.4% off on an ellipse).
 
-    The area is taken of OCC's copy of the face (``BRepBuilderAPI_Copy``: the same geometry,
-    and OCC's area of it is the same to the last bit on the plates measured): a planar face's
-    edges need not store their curves in the plane's (u, v), and then ``GProp`` projects each
-    edge's 3D curve anew, more than once; the copy stores them. On a face with 6,400 holes: copy
-    0.38 s + area 0.09 s, against 0.95 s for the area of the face itself."""
+    The area is taken of OCC's copy of the face (``BRepBuilderAPI_Copy``: the same geometry;
+    OCC's quick area of it was the same to the last bit on all 123 faces of the test corpus and
+    on the 6,400-hole plate). A planar face's edges need not store their curves in the plane's
+    (u, v), and then ``GProp`` projects each edge's 3D curve anew, more than once; the copy
+    stores them. On the face with 6,400 holes: copy 0.38 s + area 0.09 s, against 0.95 s for
+    the area of the face itself."""
     props = GProp_GProps()
     copy = TopoDS.Face_s(BRepBuilderAPI_Copy(face, True, False).Shape())
     if adaptive:
