@@ -31,6 +31,8 @@ from scipy.spatial import cKDTree
 
 from ._prcc_broadphase import BoxGrid
 from .curves._eval import ARC
+from .curves.arc import CircleArc
+from .curves.ellipse import EllipseArc
 from .curves._many import pack, packable, points_at
 from .errors import GeometryError
 
@@ -315,7 +317,7 @@ def check_points(points, tol):
     bad = ~np.isfinite(points).all(axis=1)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise GeometryError(f"point {i} has non-finite coordinates {tuple(points[i])}", location=None)
+        raise GeometryError(f"point {i} has non-finite coordinates {tuple(map(float, points[i]))}", location=None)
     pairs = cKDTree(points).query_pairs(tol, output_type="ndarray") if len(points) > 1 else ()
     if len(pairs):
         i, j = sorted(pairs[0])
@@ -358,9 +360,16 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
         p = polys[c][1][0]
         raise GeometryError(f"{label(c)} has zero length at {_fmt(p)}", curves=(c,), location=p)
     seg = segments(curves, ends, is_line, polys)
-    # broad phase on chord boxes grown by tol + sagitta (bounding-box overlap only)
+    # broad phase on chord boxes grown by tol + sagitta (bounding-box overlap only), in two
+    # levels: each curve's box (the union of its chords' boxes) first, then the chords of the
+    # curves that can meet something: another curve whose box overlaps theirs, a point in
+    # their box that is not one of their ends, or themselves (all but lines and the conics
+    # that cannot come within tol of themselves). A chord pair or (point, chord) the one-level
+    # grid would find lies in such curves' boxes, so none is missed; a plate's 6,400 holes
+    # reach no chord level at all (0.21 s of grid and pairs for its million chords)
     buf = (tol + seg.sag)[:, None]
     lo, hi = np.minimum(seg.a, seg.b) - buf, np.maximum(seg.a, seg.b) + buf
+    seg, lo, hi = _chords_that_may_meet(points, curves, ends, is_line, seg, lo, hi, tol)
     grid = BoxGrid(lo, hi)
     _check_point_on_curve(points, curves, ends, is_line, seg, grid, tol, label)
     i, j = grid.pairs()  # i < j
@@ -390,6 +399,51 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
             _check_incident(points, curves, seg, p, q, shared[k], size, label)
         else:
             _check_pair(points, curves, ends, seg, p, q, tol, label)
+
+
+def _chords_that_may_meet(points, curves, ends, is_line, seg, lo, hi, tol):
+    """``(seg, lo, hi)`` restricted to the chords of the curves that may meet something (see
+    :func:`check_curves`). The table holds each curve's chords as one run, lines first."""
+    nc = len(curves)
+    run = np.flatnonzero(np.r_[True, seg.cid[1:] != seg.cid[:-1]])  # each curve's first chord
+    cid = seg.cid[run]
+    clo, chi = np.empty((nc, 2)), np.empty((nc, 2))
+    clo[cid], chi[cid] = np.minimum.reduceat(lo, run), np.maximum.reduceat(hi, run)
+    involved = ~_apart_from_itself(curves, ends, is_line, seg, run, tol)
+    grid = BoxGrid(clo, chi)
+    i, j = grid.pairs()
+    involved[i] = involved[j] = True
+    p, c = grid.containing(points)
+    involved[c[(ends[c, 0] != p) & (ends[c, 1] != p)]] = True
+    if involved.all():
+        return seg, lo, hi
+    keep = np.flatnonzero(involved[seg.cid])
+    return Segments(*(x[keep] for x in seg)), lo[keep], hi[keep]
+
+
+def _apart_from_itself(curves, ends, is_line, seg, run, tol):
+    """``(nc,) bool``: the curve cannot come within ``tol`` of itself away from adjacent
+    chords. Lines; and arcs of circles and ellipses ``c + u cos t + v sin t`` over at most one
+    turn, whose points at parameters ``a, b`` are at least ``2 s sin(|a - b| / 2)`` apart
+    (``s`` the frame's smaller singular value, bounded below by ``|u x v| / sqrt(|u|^2 +
+    |v|^2)``): two chords that are not adjacent are a chord's parameter step apart (at the
+    least) one way round and, if the arc is open, ``2 pi - span`` the other."""
+    out = np.asarray(is_line, bool).copy()
+    cs = np.flatnonzero(~out)
+    conic = [k for k in cs.tolist() if type(curves[k]) in (CircleArc, EllipseArc)]  # their own point()
+    if not conic:
+        return out
+    k = np.array(conic, np.int64)
+    rec = np.array([curves[c]._record for c in conic]).reshape(-1, 6)
+    u, v = rec[:, 2:4], rec[:, 4:6]
+    smin = np.abs(u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]) / np.sqrt((u * u).sum(1) + (v * v).sum(1))
+    span = np.array([curves[c].t1 - curves[c].t0 for c in conic])
+    nchord = np.bincount(seg.cid, minlength=len(curves))[k]
+    step = span / np.maximum(nchord, 1)
+    other_way = np.where(ends[k, 0] == ends[k, 1], np.inf, 2.0 * np.pi - span)
+    sep = np.minimum(np.minimum(step, other_way), np.pi)
+    out[k] = (span <= 2.0 * np.pi) & (2.0 * smin * np.sin(0.5 * sep) > 4.0 * tol)
+    return out
 
 
 def _shared_vertex(seg, i, j):

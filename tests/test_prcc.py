@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.distance import cdist
 
-from cad_cornerlop.curves import Bezier, CircleArc, Line
+from cad_cornerlop.curves import Bezier, CircleArc, EllipseArc, Line
 from cad_cornerlop.errors import GeometryError
 from cad_cornerlop.prcc import PRCC
 
@@ -72,6 +72,12 @@ INVALID = {
                      "cross at (0.5, 0.5)", (0, 2)),
     "self-intersecting curve": (lambda: PRCC.from_curves([Bezier([(0, 0), (3, 2), (-2, 2), (1, 0)])]),
                                 "curve 0 (source 0) intersects itself", (0,)),
+    # conics skip the chord-level self-check only when they cannot come within tol of
+    # themselves (validate._apart_from_itself): these two can, and are still checked
+    "flat ellipse folding back": (lambda: PRCC.from_curves([EllipseArc((0, 0), (1, 0), (0, 1e-9), 0.1, 6.0)]),
+                                  "curve 0 (source 0) intersects itself", (0,)),
+    "arc over more than a turn": (lambda: PRCC.from_curves([CircleArc((0, 0), 1, 0.0, 7.0)]),
+                                  "curve 0 (source 0) intersects itself", (0,)),
     "zero length": (lambda: PRCC(np.zeros((1, 2)), [Line((0, 0), (1e-14, 0))], [[0, 0]]),
                     "zero length", (0,)),
     "non-finite point": (lambda: PRCC.from_curves([], points=[(0, 0), (np.nan, 1)]), "non-finite", None),
