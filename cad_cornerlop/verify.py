@@ -157,7 +157,7 @@ def verify(mesh, *, raise_on_error=True) -> Report:
     if (why < 0).any():
         t = int(below[why < 0][0])
         rep.fail(f"{int((why < 0).sum())} triangles below {mesh.min_angle:.3f} deg lie in no ball "
-                 f"B(p, 2 d(p)) (first: triangle {t} at {tuple(np.round(p[t].mean(0), 9))})")
+                 f"B(p, 2 d(p)) (first: triangle {t} at {tuple(map(float, np.round(p[t].mean(0), 9)))})")
     rep.checked["below_kappa"] = len(below)
     # 5. regions
     _check_regions(mesh, rep)

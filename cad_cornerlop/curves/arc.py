@@ -143,7 +143,7 @@ class CircleArc(_Conic):
             raise GeometryError("CircleArc.from_frame: zero frame vector", location=self.center)
         if abs(ru - rv) > FRAME_RTOL * ru or abs(float(self.u @ self.v)) > FRAME_RTOL * ru * rv:
             raise GeometryError(
-                f"CircleArc.from_frame: u={tuple(self.u)}, v={tuple(self.v)} are not perpendicular "
+                f"CircleArc.from_frame: u={tuple(map(float, self.u))}, v={tuple(map(float, self.v))} are not perpendicular "
                 "and of equal length; use EllipseArc",
                 location=self.center,
             )
@@ -210,5 +210,5 @@ class CircleArc(_Conic):
         return self.t0 + span * (np.arange(1, n) / n)
 
     def __repr__(self):
-        return (f"CircleArc({tuple(self.center)}, {self.radius!r}, t0={self.t0!r}, "
+        return (f"CircleArc({tuple(map(float, self.center))}, {self.radius!r}, t0={self.t0!r}, "
                 f"t1={self.t1!r}, ccw={self.ccw})")

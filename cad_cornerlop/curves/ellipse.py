@@ -59,7 +59,7 @@ class EllipseArc(_Conic):
         cross = float(u[0] * v[1] - u[1] * v[0])
         if not abs(cross) > 1e-12 * (uu + vv):
             raise GeometryError(
-                f"EllipseArc: degenerate frame u={tuple(u)}, v={tuple(v)} (u, v parallel or zero)",
+                f"EllipseArc: degenerate frame u={tuple(map(float, u))}, v={tuple(map(float, v))} (u, v parallel or zero)",
                 location=self.center,
             )
         alpha = 0.5 * math.atan2(2.0 * uv, uu - vv)
@@ -91,5 +91,5 @@ class EllipseArc(_Conic):
             n += 1
 
     def __repr__(self):
-        return (f"EllipseArc({tuple(self.center)}, {tuple(self.u)}, {tuple(self.v)}, "
+        return (f"EllipseArc({tuple(map(float, self.center))}, {tuple(map(float, self.u))}, {tuple(map(float, self.v))}, "
                 f"t0={self.t0!r}, t1={self.t1!r})")

@@ -30,7 +30,7 @@ class Line(PackedCurve):
         self.p0 = as_point(p0, "p0")
         self.p1 = as_point(p1, "p1")
         if np.array_equal(self.p0, self.p1):
-            raise GeometryError(f"Line: zero-length segment at {tuple(self.p0)}", location=self.p0)
+            raise GeometryError(f"Line: zero-length segment at {tuple(map(float, self.p0))}", location=self.p0)
         self._set_interval(t0, t1)
         self._record = np.concatenate([self.p0, self.p1])
 
@@ -54,4 +54,4 @@ class Line(PackedCurve):
                 float(max(a[0], b[0])), float(max(a[1], b[1])))
 
     def __repr__(self):
-        return f"Line({tuple(self.p0)}, {tuple(self.p1)}, t0={self.t0!r}, t1={self.t1!r})"
+        return f"Line({tuple(map(float, self.p0))}, {tuple(map(float, self.p1))}, t0={self.t0!r}, t1={self.t1!r})"

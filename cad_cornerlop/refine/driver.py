@@ -431,7 +431,7 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
         from ..errors import GeometryError
 
         i = int(np.flatnonzero(same >= 0)[0])
-        raise GeometryError(f"input points {int(same[i])} and {i} coincide at {tuple(pts[i])}",
+        raise GeometryError(f"input points {int(same[i])} and {i} coincide at {tuple(map(float, pts[i]))}",
                             location=pts[i])
 
     regmax = _region_max_area(pr, opts)
