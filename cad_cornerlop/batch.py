@@ -7,10 +7,14 @@ shapes as one binary BREP, which the worker reads back), the worker meshes it wi
 with no live kernel state). Results arrive in input order; an item that fails gives its error
 object in its place and the batch goes on.
 
-The first item runs alone before the others are sent: a worker that meets the numba kernels
-first compiles them (minutes on an empty cache) and writes them to the on-disk cache, which
-every other worker on the same machine then loads (the package's ``__pycache__``, or
-``NUMBA_CACHE_DIR`` when set: give Dask workers the same one).
+When the numba disk cache lacks a kernel, the first item runs alone before the others are
+sent: the worker that meets the kernels first compiles them (minutes on an empty cache) and
+writes them to the on-disk cache, which every other worker on the same machine then loads (the
+package's ``__pycache__``, or ``NUMBA_CACHE_DIR`` when set: give Dask workers the same one).
+When every kernel is there (``cornerlop compile`` puts them all there), all workers start at
+once and each loads the kernels itself.
+
+A worker process sets its C allocator as :data:`WORKER_MALLOC` says before its first item.
 """
 
 from __future__ import annotations
@@ -25,7 +29,7 @@ from concurrent.futures import as_completed as _cf_as_completed
 
 from .errors import CornerlopError, InputError
 
-__all__ = ["mesh_many", "Deferred", "TransportError", "QUIET_DASK"]
+__all__ = ["mesh_many", "Deferred", "TransportError", "QUIET_DASK", "WORKER_MALLOC"]
 
 
 #: Dask settings for a cluster on a small machine, to set (``dask.config.set(QUIET_DASK)``)
@@ -41,6 +45,45 @@ QUIET_DASK = {
     "distributed.admin.system-monitor.gil.enabled": False,
     "distributed.worker.memory.monitor-interval": "1s",
 }
+
+
+#: glibc ``mallopt`` settings that a batch's worker processes (the process pool's, an
+#: Executor's, Dask's; not "serial" or threads: those run in your process) make before their
+#: first item, and keep: arrays up to ``mmap_threshold`` bytes come from the heap, not from
+#: ``mmap``, and the heap keeps up to ``trim_threshold`` bytes free instead of returning them to
+#: the system. A mesh allocates and frees megabytes of arrays; with glibc's defaults the
+#: system maps fresh pages for many of them (a page fault per 4 KiB page, zeroed): in the
+#: airfoil sweep here 150-260 thousand faults and 0.5-0.9 system CPU s of 2.9-4.4, and under
+#: Dask, whose nanny starts workers with ``MALLOC_TRIM_THRESHOLD_=65536`` (which also turns
+#: glibc's adaptive thresholds off), 450 thousand and 1.1-1.6 s; with these settings a few
+#: thousand and 0.01-0.05 s. The values are glibc's own adaptive ceilings (32 MiB, twice that
+#: to trim); a worker keeps up to 64 MiB that it no longer uses. None leaves the workers'
+#: allocator alone; without glibc nothing is done.
+WORKER_MALLOC = {"mmap_threshold": 32 * 2**20, "trim_threshold": 64 * 2**20}
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3  # glibc's malloc.h
+_malloc_set = None  # on a worker: the WORKER_MALLOC it set
+
+
+def _set_malloc(settings):
+    """On a worker: ``mallopt`` as ``settings`` says, once per process and setting (a no-op
+    without glibc). Returns whether the settings are in force."""
+    global _malloc_set
+    if not settings or _malloc_set == settings:
+        return bool(settings)
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None)
+        libc.gnu_get_libc_version  # noqa: B018  (glibc only: AttributeError elsewhere)
+        mallopt = libc.mallopt
+    except (AttributeError, OSError, TypeError):  # not glibc: macOS, Windows, musl
+        return False
+    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    ok = (mallopt(_M_MMAP_THRESHOLD, int(settings["mmap_threshold"])) == 1
+          and mallopt(_M_TRIM_THRESHOLD, int(settings["trim_threshold"])) == 1)
+    _malloc_set = dict(settings) if ok else None
+    return ok
 
 
 class TransportError(CornerlopError):
@@ -87,10 +130,12 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
         Per source, in order: its mesh, or the error it raised (a ``CornerlopError`` for bad
         input; :class:`TransportError` if it could not be sent or its worker died). The mesh's
         ``stats`` gain ``"seconds"`` (wall) and ``"cpu_seconds"`` (the worker thread's CPU) of
-        reading and meshing it. A mesh made in another process has ``prcc=None`` when its
-        curves do not pickle (Python-evaluated curves such as OCC offset curves: the arrays
-        are all there, :meth:`~cad_cornerlop.Mesh.verify` needs the PRCC), and
-        ``options=None`` when its size function does not.
+        reading and meshing it. The mesh of a PRCC has that PRCC (``m.prcc is source``, as
+        from :func:`cad_cornerlop.mesh`; it is not sent back). A mesh of another source made
+        in another process has ``prcc=None`` when its curves do not pickle (Python-evaluated
+        curves such as OCC offset curves: the arrays are all there,
+        :meth:`~cad_cornerlop.Mesh.verify` needs the PRCC), and ``options=None`` when its
+        size function does not.
 
     Raises
     ------
@@ -129,10 +174,10 @@ def mesh_many(sources, options=None, *, executor=None, jobs=None, progress=None,
 
         check = bool(driver.CHECK_EVERY_MESH)  # the tests' invariant checker, on workers too
         tasks = [_task(src, opts_bytes, check) for src in items]
-    return _results(tasks, kwargs, kind, executor, n_jobs, _Progress(len(items), progress))
+    return _results(tasks, items, kwargs, kind, executor, n_jobs, _Progress(len(items), progress))
 
 
-def _results(tasks, kwargs, kind, executor, n_jobs, bar):
+def _results(tasks, sources, kwargs, kind, executor, n_jobs, bar):
     try:
         if kind == "serial":
             for src in tasks:
@@ -143,7 +188,7 @@ def _results(tasks, kwargs, kind, executor, n_jobs, bar):
         own = executor is None
         pool = ProcessPoolExecutor(max_workers=n_jobs, mp_context=_mp_context()) if own else executor
         try:
-            yield from _in_order(pool, kind, tasks, bar)
+            yield from _in_order(pool, kind, tasks, sources, bar)
         finally:
             if own:
                 pool.shutdown(wait=True, cancel_futures=True)
@@ -244,13 +289,15 @@ def _dumps_options(kw) -> bytes:
 def _task(src, opts_bytes, check):
     """``(function, args)`` for the worker, or the TransportError the item gives."""
     from .cad import is_cad, to_brep_bytes
+    from .prcc import PRCC
 
     try:
         if is_cad(src):
             return _work, ("brep", to_brep_bytes(src), opts_bytes, check)
         if isinstance(src, (str, os.PathLike)):
             src = os.path.abspath(os.fspath(src))
-        return _work, ("pickle", _dumps(src), opts_bytes, check)
+        how = "prcc" if isinstance(src, PRCC) else "pickle"  # its mesh comes back without it
+        return _work, (how, _dumps(src), opts_bytes, check)
     except CornerlopError as exc:
         return exc
     except Exception as exc:
@@ -283,8 +330,8 @@ def _work_in_thread(src, kwargs):
 
 def _work(how, payload, opts_bytes, check):
     """On the worker: rebuild the source, mesh it, and return the result pickled (a Mesh
-    without its PRCC if that does not pickle; an error that does not pickle as a
-    TransportError with its text)."""
+    without its PRCC if that is the source, a PRCC the caller has, or does not pickle; an error
+    that does not pickle as a TransportError with its text)."""
     from .refine import driver
 
     driver.CHECK_EVERY_MESH = check
@@ -300,6 +347,8 @@ def _work(how, payload, opts_bytes, check):
         out = TransportError(f"the worker could not rebuild the source: {type(exc).__name__}: {exc}")
     else:
         out = _mesh_here(src, kwargs)
+        if how == "prcc" and getattr(out, "prcc", None) is src:
+            out.prcc = None  # the caller has it: the source (see _in_order)
     return _dumps_result(out)
 
 
@@ -339,42 +388,80 @@ def _workers(pool, kind) -> int:
     return getattr(pool, "_max_workers", None) or os.cpu_count() or 1
 
 
-def _chunks(todo, n_workers, threads):
-    """The first item alone (it fills the numba cache), then chunks of the rest, largest first
-    ("guided"): a task per item costs a round trip (milliseconds on Dask), so an item that
-    meshes in milliseconds goes with others, and the chunks shrink toward the end (a quarter
-    of what is left per worker, at most 16 items) so that no worker is left with a long last
-    chunk while the others wait: 103 airfoils on 2 workers go as 12, 11, 10, 8, ..., 2, 1, 1."""
-    first, rest = todo[:1], todo[1:]
+def _chunks(todo, n_workers, threads, solo):
+    """The first item alone when ``solo`` (it fills the numba cache), then chunks of the rest,
+    largest first ("guided"): a task costs a round trip (on Dask here 7 ms of CPU, client,
+    scheduler and worker, even for a task that does nothing), so items go in chunks, and the
+    chunks shrink toward the end (half of what is left per worker, at most 16 items) so that no
+    worker is left with a long last chunk while the others wait: 104 airfoils on 2 workers go
+    as 16, 16, 16, 14, 10, 8, 6, 4, 3, 2, 2, then 1 each (18 tasks; a quarter per worker made
+    31)."""
+    first, rest = (todo[:1], todo[1:]) if solo else ([], todo)
     out = [first] * bool(first)
     k = 0
     while k < len(rest):
         left = len(rest) - k
-        size = 1 if threads else max(1, min(16, left // (4 * n_workers)))
+        size = 1 if threads else max(1, min(16, left // (2 * n_workers)))
         out.append(rest[k:k + size])
         k += size
     return out
 
 
-def _run_chunk(tasks):
-    """On the worker: the tasks of one chunk, one after the other."""
+def _run_chunk(tasks, malloc=None):
+    """On the worker: the allocator set (:data:`WORKER_MALLOC`), then the tasks of one chunk,
+    one after the other."""
+    _set_malloc(malloc)
     return [fn(*args) for fn, args in tasks]
 
 
-def _in_order(pool, kind, tasks, bar):
-    """Submit the tasks (the first alone, so that one worker fills the numba cache for the
-    others, then the rest in chunks), and yield each result as soon as it and all before it
-    are in."""
+def _kernels_cached() -> bool:
+    """Has every kernel of the package machine code for its current source, in the numba disk
+    cache or compiled in this process (the kernels only the tests call aside)? Then a batch
+    need not run its first item alone: each worker loads the kernels, none compiles. About
+    20 ms beyond importing the kernels' modules, which a worker needs anyway."""
+    from . import precompile as P
+
+    P._import_kernel_modules()
+    return all(P._ready(d) for name, d in P.kernels().items() if name not in P.TEST_ONLY)
+
+
+def _solo_first(pool, kind) -> bool:
+    """Must the first item run alone, because some worker would compile kernels? Threads share
+    this process's kernels (numba compiles each once, under its lock); processes of this
+    machine share its disk cache; each Dask worker is asked (its own cache directory, maybe
+    its own machine), by a task that waits for no other."""
+    if kind == "threads":
+        return False
+    if kind != "dask":
+        return not _kernels_cached()
+    workers = list(pool.scheduler_info().get("workers", ()))
+    if not workers:  # none yet (a cluster scaling up): the first to come fills the cache
+        return True
+    futs = [pool.submit(_kernels_cached, workers=[w], allow_other_workers=False, pure=False)
+            for w in workers]
+    try:
+        return not all(pool.gather(futs))
+    except Exception:  # a worker left meanwhile: be careful
+        return True
+
+
+def _in_order(pool, kind, tasks, sources, bar):
+    """Submit the tasks (the first alone if a worker must compile kernels, so that one worker
+    fills the numba cache for the others, then the rest in chunks), and yield each result as
+    soon as it and all before it are in. A mesh of a PRCC comes back without it: the source
+    goes back in (``m.prcc is source``, as from :func:`cad_cornerlop.mesh`)."""
     results, pending = {}, {}
     for i, t in enumerate(tasks):
         if isinstance(t, Exception):
             results[i] = t
             bar.done(t)
     todo = [i for i, t in enumerate(tasks) if not isinstance(t, Exception)]
-    chunks = _chunks(todo, _workers(pool, kind), kind == "threads")
+    solo = bool(todo) and _solo_first(pool, kind)
+    chunks = _chunks(todo, _workers(pool, kind), kind == "threads", solo)
+    malloc = None if kind == "threads" else WORKER_MALLOC
 
     def submit(chunk):
-        args = ([tasks[i] for i in chunk],)
+        args = ([tasks[i] for i in chunk], malloc)
         fut = pool.submit(_run_chunk, *args, pure=False) if kind == "dask" else pool.submit(_run_chunk, *args)
         pending[fut] = chunk
 
@@ -388,15 +475,17 @@ def _in_order(pool, kind, tasks, bar):
         for i, out in zip(chunk, outs):
             if kind != "threads" and isinstance(out, bytes):
                 out = _loads_result(out)
+                if tasks[i][1][0] == "prcc" and getattr(out, "prcc", 0) is None:
+                    out.prcc = sources[i]
             results[i] = out
             bar.done(out)
 
     nxt = 0
     try:
-        if chunks:
+        if solo:
             submit(chunks[0])
             collect(next(iter(pending)))  # waits for it
-        for chunk in chunks[1:]:
+        for chunk in chunks[solo:]:
             submit(chunk)
         done = iter(_as_completed(list(pending), kind))  # one iterator: O(n) bookkeeping
         while nxt < len(tasks):

@@ -8,7 +8,7 @@ import os
 import pickle
 import sys
 import threading
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import pytest
@@ -143,7 +143,8 @@ def _check_mixed(out, srcs, kw):
     for k in (0, 1, 2, 4, 6):
         assert isinstance(out[k], cl.Mesh), out[k]
         same_mesh(out[k], cl.mesh(srcs[k], **kw))  # checked against meshing here, one at a time
-    assert out[4].prcc is None and out[6].prcc is None  # Python-evaluated curves stay behind
+    assert out[4].prcc is None  # Python-evaluated curves (OCC's) stay behind
+    assert out[6].prcc is srcs[6] and out[6].verify().ok  # a PRCC source: its mesh gets it back
     assert out[0].prcc is not None and out[0].verify().ok
     assert out[0].plane is not None
 
@@ -174,6 +175,89 @@ def test_unpicklable_size_goes_by_cloudpickle_and_a_user_executor():
         same_mesh(m, cl.mesh(s, size=lambda x, y: h + 0 * x))
 
 
+class _InlineExecutor(Executor):
+    """Runs each task here when submitted, records the chunks and the allocator setting sent
+    with them, and does not set this process's allocator."""
+
+    def __init__(self):
+        self.chunks, self.malloc = [], []
+
+    def submit(self, fn, tasks, malloc):
+        from concurrent.futures import Future
+
+        assert fn is cl.batch._run_chunk
+        self.chunks.append(len(tasks))
+        self.malloc.append(malloc)
+        fut = Future()
+        fut.set_result(fn(tasks, None))
+        return fut
+
+
+@pytest.mark.parametrize("cached", [True, False])
+def test_first_item_alone_only_when_a_kernel_is_not_cached(monkeypatch, cached):
+    """With every kernel in the disk cache, all workers start at once (no chunk of one item
+    first); without, the first item goes alone. Both ways the meshes are the serial ones, the
+    PRCC sources come back as themselves, and the workers are sent WORKER_MALLOC."""
+    monkeypatch.setattr(cl.batch, "_kernels_cached", lambda: cached)
+    srcs = [cl.PRCC.from_shapely(shapely.box(0, 0, 1 + k / 10, 1)) for k in range(12)]
+    pool = _InlineExecutor()
+    out = list(cl.mesh_many(srcs, executor=pool, max_area=0.05))
+    assert (pool.chunks[0] == 1) == (not cached)
+    assert sum(pool.chunks) == len(srcs) and len(pool.chunks) < len(srcs)
+    assert pool.malloc == [cl.batch.WORKER_MALLOC] * len(pool.chunks)
+    for s, m in zip(srcs, out):
+        assert m.prcc is s and m.verify().ok
+        same_mesh(m, cl.mesh(s, max_area=0.05))
+
+
+def test_kernels_cached_is_every_kernel_but_the_tests_own(monkeypatch):
+    from cad_cornerlop import precompile
+
+    names = set(precompile.kernels())
+    assert names >= precompile.TEST_ONLY  # the test-only kernels are among them (imported)
+    monkeypatch.setattr(precompile, "_ready", lambda d: True)
+    assert cl.batch._kernels_cached()
+    some = next(iter(sorted(names - precompile.TEST_ONLY)))
+    ready = lambda d: f"{d.py_func.__module__}.{d.__name__}" != some  # noqa: E731
+    monkeypatch.setattr(precompile, "_ready", ready)
+    assert not cl.batch._kernels_cached()  # one kernel missing: the first item goes alone
+    test_only = lambda d: f"{d.py_func.__module__}.{d.__name__}" not in precompile.TEST_ONLY  # noqa: E731
+    monkeypatch.setattr(precompile, "_ready", test_only)
+    assert cl.batch._kernels_cached()
+
+
+_FAULTS = """
+import resource, sys
+import numpy as np
+from cad_cornerlop import batch
+def faults():
+    r0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for _ in range(40):
+        a = np.ones(2**18)  # 2 MiB (below numpy's huge pages), freed at once
+        del a
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - r0
+before = faults()
+ok = batch._set_malloc(batch.WORKER_MALLOC)
+print(before, faults(), ok, batch._set_malloc(batch.WORKER_MALLOC), batch._set_malloc(None))
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's mallopt")
+def test_worker_allocator_keeps_freed_arrays():
+    """As a Dask nanny starts its workers (MALLOC_TRIM_THRESHOLD_=65536): each 2 MiB array is
+    mapped afresh (a page fault per 4 KiB page, 512 each) until the worker sets WORKER_MALLOC;
+    then the freed arrays are reused."""
+    import subprocess
+
+    env = {**os.environ, "MALLOC_TRIM_THRESHOLD_": "65536"}
+    out = subprocess.run([sys.executable, "-c", _FAULTS], env=env, capture_output=True, text=True,
+                         check=True).stdout.split()
+    before, after = int(out[0]), int(out[1])
+    assert before > 40 * 400, out  # the control: without the setting, each array faults its pages
+    assert after < 1024, out  # the first array at most
+    assert out[2:] == ["True", "True", "False"]  # set, already set, None leaves it
+
+
 @pytest.fixture(scope="module")
 def dask_client():
     distributed = pytest.importorskip("distributed")
@@ -192,6 +276,11 @@ def test_dask_local_cluster_matches_serial(dask_client):
     _check_mixed(out, srcs, {"max_area": 0.05})
     pids = dask_client.run(os.getpid)
     assert len(pids) == 2 and os.getpid() not in pids.values()  # two other processes
+    # each worker set its allocator (glibc), and is known to have every kernel it needs
+    malloc = dask_client.run(eval, "__import__('cad_cornerlop.batch').batch._malloc_set")
+    if sys.platform.startswith("linux"):
+        assert list(malloc.values()) == [cl.batch.WORKER_MALLOC] * 2
+    assert cl.batch._solo_first(dask_client, "dask") == (not cl.batch._kernels_cached())
 
 
 def test_cli_batch_writes_one_file_per_input(tmp_path, capsys):

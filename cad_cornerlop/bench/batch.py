@@ -56,30 +56,38 @@ def _children_cpu() -> float:
 
 
 def _dask_cpu(client) -> float:
-    """CPU seconds so far of the Dask workers and their nannies (separate processes)."""
+    """CPU seconds so far of the Dask worker processes and their nannies, this process (which
+    hosts a LocalCluster's scheduler and nannies) not included: each process once."""
     def own():
         import psutil
 
-        total = 0.0
+        out = {}
         for p in (psutil.Process(), psutil.Process().parent()):
             t = p.cpu_times()
-            total += t.user + t.system
-        return total
+            out[p.pid] = t.user + t.system
+        return out
 
-    return sum(client.run(own).values())
+    seen = {}
+    for per_pid in client.run(own).values():
+        seen.update(per_pid)
+    seen.pop(os.getpid(), None)
+    return sum(seen.values())
 
 
 def _measure(run, repeat, other_cpu):
-    """``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results)``, the least
-    wall time and the least CPU seconds (each the least disturbed by other work), cpu the CPU
-    of this process plus ``other_cpu()`` (the workers) over a run."""
-    wall, cpu, out = np.inf, np.inf, None
+    """``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results, split)``, the
+    least wall time and the least CPU seconds (each the least disturbed by other work), cpu the
+    CPU of this process plus ``other_cpu()`` (the workers) over a run, and ``split`` that
+    least-CPU run's ``(this process, the others)``."""
+    wall, cpu, out, split = np.inf, np.inf, None, None
     for _ in range(repeat):
         w0, c0, o0 = time.perf_counter(), time.process_time(), other_cpu()
         out = run()
         wall = min(wall, time.perf_counter() - w0)
-        cpu = min(cpu, time.process_time() - c0 + other_cpu() - o0)
-    return wall, cpu, out
+        here, other = time.process_time() - c0, other_cpu() - o0
+        if here + other < cpu:
+            cpu, split = here + other, (here, other)
+    return wall, cpu, out, split
 
 
 def _idle_rate(client, seconds=3.0) -> float:
@@ -107,27 +115,45 @@ def _dask_cluster(n, quiet=True):
 
 
 def _cache_stats():
-    """On a worker: numba cache hits and misses of the refinement kernels it loaded."""
-    from ..refine import _kernel as K
+    """On a worker: numba cache hits and misses of the package's kernels there (a kernel
+    loaded from the disk cache is a hit; one compiled, a miss)."""
+    from .. import precompile
 
     hits = misses = 0
-    for f in (K.setup, K.run):
-        st = f.stats
-        hits += sum(st.cache_hits.values())
-        misses += sum(st.cache_misses.values())
+    for d in precompile.kernels().values():
+        hits += sum(d.stats.cache_hits.values())
+        misses += sum(d.stats.cache_misses.values())
     return hits, misses
 
 
+def _meshes_cpu(out) -> float:
+    return sum(m.stats["cpu_seconds"] for m in out if not isinstance(m, Exception))
+
+
+def _set_own_malloc():
+    """This process's allocator as the batch's workers set theirs (for the second serial
+    reference); irreversible, hence last."""
+    from ..batch import WORKER_MALLOC, _set_malloc
+
+    return _set_malloc(WORKER_MALLOC)
+
+
 def sweep(jobs, repeat, use_dask=True):
-    """The sweep serial, on ``jobs`` processes, on ``jobs`` Dask workers. Besides the wall
-    clock, the CPU seconds of all the processes of each run (this one, which also hosts the
-    Dask scheduler, and the workers) give the speed-up the run would have on ``jobs`` cores of
-    its own: serial CPU / ((all CPU + the first item's, which runs alone) / jobs). For Dask the
-    idle CPU of its processes (measured beforehand, per second of wall clock) is taken out of
-    the run's CPU and put back at the estimated wall clock: T = (CPU - idle * wall + first) /
+    """The sweep serial, on ``jobs`` processes, on ``jobs`` Dask workers (a fresh cluster's
+    first batch, then the steady state of a cluster kept up), and serial again with this
+    process's allocator set as the workers set theirs (:data:`cad_cornerlop.batch.WORKER_MALLOC`).
+
+    Besides the wall clock, the CPU seconds of all the processes of each run (this one, which
+    also hosts a LocalCluster's scheduler and nannies, and the workers) give the speed-up the
+    run would have on ``jobs`` cores of its own: T = (CPU + first) / jobs, ``first`` the CPU
+    of the first item when it runs alone (the numba cache lacked a kernel). For Dask the idle
+    CPU of its processes (measured beforehand, per second of wall clock) is taken out of the
+    run's CPU and put back at the estimated wall clock: T = (CPU - idle * wall + first) /
     (jobs - idle)."""
     import cad_cornerlop as cl
     from cad_cornerlop import demo
+
+    from ..batch import _kernels_cached
 
     codes = demo.naca4_family()
     options = {"min_angle": MIN_ANGLE, "size": demo.graded_size(*GRADING)}
@@ -136,55 +162,100 @@ def sweep(jobs, repeat, use_dask=True):
     build = time.process_time() - t0
     for s in srcs[:2]:  # warm-up: compile / load the kernels here
         cl.mesh(s, **options)
+    solo = not _kernels_cached()
     print(f"sweep: {len(srcs)} NACA airfoils, min angle {MIN_ANGLE}, graded_size{GRADING}, least "
-          f"of {repeat} (building the sources: {build:.2f} s CPU, not counted); "
-          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    serial = None
+          f"of {repeat} (building the sources: {build:.2f} s CPU, not counted); numba cache "
+          f"{'incomplete: the first item runs alone' if solo else 'complete'}; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    refs = {}  # name -> (wall, cpu) of the serial references
+    runs = []  # (name, wall, estimated T) of the parallel runs
 
-    def report(name, run, other, idle=None):
-        nonlocal serial
-        wall, cpu, out = _measure(run, repeat, other)
+    def line(name, wall, cpu, out, est=None, cores=1, extra=""):
         ok = [m for m in out if not isinstance(m, Exception)]
         tri = sum(m.n_triangles for m in ok)
-        first = out[0].stats["cpu_seconds"] if ok else 0.0
-        if serial is None:
-            serial, same, est, cores = (wall, cpu, out), "(the reference)", cpu, 1
+        est = cpu if est is None else est
+        ref = refs.get("serial", (wall, est))
+        if "serial" not in refs:
+            same = "(the reference)"
         else:
             n_same = sum(isinstance(a, cl.Mesh) and isinstance(b, cl.Mesh) and _same(a, b)
-                         for a, b in zip(out, serial[2]))
-            same, cores = f"identical to serial: {n_same}/{len(out)}", jobs
-            est = (cpu + first) / jobs if idle is None else (cpu - idle * wall + first) / (jobs - idle)
-        print(f"  {name:16s} wall {wall:6.2f} s ({len(ok) / wall:5.1f} meshes/s, "
-              f"{tri / wall:7.0f} triangles/s, x{serial[0] / wall:4.2f});  CPU {cpu:6.2f} s, "
-              f"on {cores} core(s) of its own {est:5.2f} s ({len(ok) / est:5.1f} meshes/s, "
-              f"{tri / est:7.0f} triangles/s, x{serial[1] / est:4.2f});  load "
-              f"{os.getloadavg()[0]:.1f};  {len(out) - len(ok)} failed;  {same}")
+                         for a, b in zip(out, serial_out))
+            same = f"identical to serial: {n_same}/{len(out)}"
+        print(f"  {name:22s} wall {wall:6.2f} s ({len(ok) / wall:5.1f} meshes/s, {tri / wall:7.0f} "
+              f"triangles/s, x{ref[0] / wall:4.2f});  CPU {cpu:6.2f} s, on {cores} core(s) of its "
+              f"own {est:5.2f} s ({len(ok) / est:5.1f} meshes/s, {tri / est:7.0f} triangles/s, "
+              f"x{ref[1] / est:4.2f});  load {os.getloadavg()[0]:.1f};  {len(out) - len(ok)} "
+              f"failed;  {same}{extra}")
 
-    report("serial", lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False)),
-           lambda: 0.0)
-    report(f"--jobs {jobs}", lambda: list(cl.mesh_many(srcs, options, jobs=jobs, progress=False)),
-           _children_cpu)
-    if not use_dask:
-        return
-    for quiet in (False, True):  # after the pool: with Dask's threads running, the pool would not fork
-        what = "QUIET_DASK" if quiet else "defaults"
-        try:
-            cluster, client = _dask_cluster(jobs, quiet)
-        except ImportError as exc:
-            print(f"  dask: skipped ({exc})")
-            return
-        try:
-            list(cl.mesh_many(srcs[:2 * jobs], options, executor=client, progress=False))  # warm
-            idle = _idle_rate(client)
-            print(f"  dask ({what}): {jobs} workers idle at {idle:.3f} CPU s per s (scheduler, "
-                  "workers, nannies)")
-            report(f"dask, {jobs} w, {'quiet' if quiet else 'dflt'}",
-                   lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False)),
-                   lambda: _dask_cpu(client), idle)
-            print("  dask workers' numba cache (hits, misses):", client.run(_cache_stats))
-        finally:
-            client.close()
-            cluster.close()
+    def first_cpu(out):
+        return out[0].stats["cpu_seconds"] if solo and isinstance(out[0], cl.Mesh) else 0.0
+
+    run = lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False))  # noqa: E731
+    wall, cpu, serial_out, _ = _measure(run, repeat, lambda: 0.0)
+    line("serial", wall, cpu, serial_out, extra=f";  meshes {_meshes_cpu(serial_out):.2f} s")
+    refs["serial"] = (wall, cpu)
+    run = lambda: list(cl.mesh_many(srcs, options, jobs=jobs, progress=False))  # noqa: E731
+    wall, cpu, out, _ = _measure(run, repeat, _children_cpu)
+    est = (cpu + first_cpu(out)) / jobs
+    runs.append((f"--jobs {jobs}", wall, est))
+    line(f"--jobs {jobs}", wall, cpu, out, est, jobs)
+    if use_dask:
+        for quiet in (False, True):  # after the pool: with Dask's threads running, the pool would not fork
+            if not _dask_sweep(jobs, repeat, quiet, srcs, options, line, runs, first_cpu):
+                break
+
+    def serial_with_workers_malloc():
+        """The same allocator settings as the workers: what the parallel runs gain by running
+        in parallel, the allocator's gain aside. Irreversible in this process, hence last."""
+        _set_own_malloc()
+        run = lambda: list(cl.mesh_many(srcs, options, executor="serial", progress=False))  # noqa: E731
+        wall, cpu, out, _ = _measure(run, repeat, lambda: 0.0)
+        print("sweep again:")
+        line("serial, workers' malloc", wall, cpu, out, extra=f";  meshes {_meshes_cpu(out):.2f} s")
+        print(f"  over serial with the workers' malloc ({wall:.2f} s wall, {cpu:.2f} s CPU): "
+              + ", ".join(f"{name} x{wall / w:4.2f} wall, x{cpu / e:4.2f} CPU" for name, w, e in runs))
+
+    return serial_with_workers_malloc
+
+
+def _dask_sweep(jobs, repeat, quiet, srcs, options, line, runs, first_cpu):
+    """The sweep on a fresh LocalCluster (start-up and first batch, once), then on the same
+    cluster kept up (least of ``repeat``). False if Dask is not installed."""
+    import cad_cornerlop as cl
+
+    what = "quiet" if quiet else "dflt"
+    c0, w0 = time.process_time(), time.perf_counter()
+    try:
+        cluster, client = _dask_cluster(jobs, quiet)
+    except ImportError as exc:
+        print(f"  dask: skipped ({exc})")
+        return False
+    try:
+        w_up, c_up = time.perf_counter() - w0, time.process_time() - c0
+        workers_up = _dask_cpu(client)  # their CPU since they started
+        out = list(cl.mesh_many(srcs, options, executor=client, progress=False))
+        wall, here, workers = time.perf_counter() - w0, time.process_time() - c0, _dask_cpu(client)
+        cpu = here + workers
+        est = (cpu + first_cpu(out)) / jobs
+        runs.append((f"dask {what} fresh", wall, est))
+        line(f"dask, {jobs} w, {what}, fresh", wall, cpu, out, est, jobs,
+             f";  start-up {w_up:.2f} s wall, {c_up + workers_up:.2f} s CPU (workers "
+             f"{workers_up:.2f}), then meshes {_meshes_cpu(out):.2f} s, workers beside them "
+             f"{workers - workers_up - _meshes_cpu(out):.2f} s, this process {here - c_up:.2f} s")
+        idle = _idle_rate(client)
+        run = lambda: list(cl.mesh_many(srcs, options, executor=client, progress=False))  # noqa: E731
+        wall, cpu, out, (here, workers) = _measure(run, repeat, lambda: _dask_cpu(client))
+        est = (cpu - idle * wall + first_cpu(out)) / (jobs - idle)
+        runs.append((f"dask {what} steady", wall, est))
+        line(f"dask, {jobs} w, {what}, kept up", wall, cpu, out, est, jobs,
+             f";  meshes {_meshes_cpu(out):.2f} s, workers beside them "
+             f"{workers - _meshes_cpu(out):.2f} s, this process (client, scheduler, nannies) "
+             f"{here:.2f} s, idle {idle:.3f} CPU s per s;  numba cache (hits, misses) per "
+             f"worker {sorted(client.run(_cache_stats).values())}")
+    finally:
+        client.close()
+        cluster.close()
+    return True
 
 
 def overhead(repeat, n, use_dask=True):
@@ -197,11 +268,11 @@ def overhead(repeat, n, use_dask=True):
     srcs = [shapely.box(0, 0, 1, 1)] * n
     kw = {"max_area": 0.5}
     tri = cl.mesh(srcs[0], **kw).n_triangles
-    w_s, c_s, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor="serial", progress=False)),
+    w_s, c_s, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor="serial", progress=False)),
                            repeat, lambda: 0.0)
     print(f"overhead: {n} unit squares of {tri} triangles; serial {1e3 * w_s / n:.3f} ms wall, "
           f"{1e3 * c_s / n:.3f} ms CPU per item; load average {os.getloadavg()[0]:.1f}")
-    w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, jobs=1, progress=False)), repeat,
+    w, c, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, jobs=1, progress=False)), repeat,
                        _children_cpu)
     print(f"  process pool, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU, +{1e3 * (w - w_s) / n:.3f} "
           "ms wall per item (pool start-up included)")
@@ -214,7 +285,7 @@ def overhead(repeat, n, use_dask=True):
         try:
             list(cl.mesh_many(srcs[:4], kw, executor=client, progress=False))  # warm
             idle = _idle_rate(client)
-            w, c, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
+            w, c, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
                                repeat, lambda: _dask_cpu(client))
             print(f"  dask, 1 worker (QUIET_DASK): +{1e3 * (c - c_s) / n:.3f} ms CPU (+{1e3 * (c - idle * w - c_s) / n:.3f} "
                   f"without the idle {idle:.3f} CPU s per s), +{1e3 * (w - w_s) / n:.3f} ms wall per "
@@ -233,8 +304,9 @@ def main(argv=None):
     p.add_argument("--no-dask", action="store_true", help="skip the Dask runs")
     a = p.parse_args(argv)
     parts = set(a.only.split(","))
-    if "sweep" in parts:
-        sweep(a.jobs, a.repeat, not a.no_dask)
+    last = sweep(a.jobs, a.repeat, not a.no_dask) if "sweep" in parts else None
     if "overhead" in parts:
         overhead(a.repeat, a.tiny, not a.no_dask)
+    if last is not None:
+        last()
     return 0
