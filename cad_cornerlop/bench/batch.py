@@ -4,19 +4,27 @@ two-worker Dask LocalCluster; the overhead per item of each on a tiny mesh.
 ``python -m cad_cornerlop.bench batch [--jobs 2] [--repeat 3] [--only sweep,overhead]``
 
 - sweep: the 104 airfoils of ``demo.naca4_family()`` in the far-field box, with the options of
-  ``examples/airfoil_sweep.py`` (min_angle 25, ``demo.graded_size(0.015, 0.3, 0.25)``): meshes per second and triangles
-  per second of each way, the speed-up over serial (goals: >= 1.7 for ``--jobs 2``, >= 1.6 for
-  two Dask workers, on a 2-core machine; Dask with its defaults and with
-  :data:`cad_cornerlop.batch.QUIET_DASK`), and a check that every mesh is identical (points,
-  triangles, edges) to the serial one;
+  ``examples/airfoil_sweep.py`` (min_angle 25, ``demo.graded_size(0.015, 0.3, 0.25)``): meshes
+  per second and triangles per second of each way, the speed-up over serial (goals: >= 1.7 for
+  ``--jobs 2``, >= 1.6 for two Dask workers, on a 2-core machine), and a check that every mesh
+  is identical (points, triangles, edges) to the serial one. Dask with its defaults and with
+  :data:`cad_cornerlop.batch.QUIET_DASK`, each as a fresh cluster's start-up and first batch
+  (once) and as a cluster kept up across batches (an optimisation loop: the least of
+  ``--repeat``);
 - overhead: ``--tiny`` unit squares of a few triangles: (time - serial time) / items for the
-  pool and for Dask, start-up included.
+  pool (start-up included) and for Dask (cluster up).
 
-Times are the least of ``--repeat`` runs (wall clock and CPU each), after a warm-up. Beside the wall clock,
-the CPU seconds of every process of a run (this one, the pool's or Dask's workers and nannies)
-give what the run would take on ``--jobs`` cores of its own; on a machine shared with other work
-only those are trustworthy (the load average is printed). The sources are built before the
-clock starts. Dask needs ``dask[distributed]``.
+Both end by serial again with this process's allocator set as the batch's workers set theirs
+(:data:`cad_cornerlop.batch.WORKER_MALLOC`): the like-for-like reference, which tells the
+parallel speed-up apart from the allocator's.
+
+Times are the least of ``--repeat`` runs (wall clock and CPU each), after a warm-up. Beside the
+wall clock, the CPU seconds of every process of a run (this one, which hosts a LocalCluster's
+scheduler and nannies, and the pool's or Dask's workers, each counted once) give what the run
+would take on ``--jobs`` cores of its own; on a machine shared with other work only those are
+trustworthy (the load average is printed). The sources are built before the clock starts. Dask
+needs ``dask[distributed]``. On a quiet machine ``python -m cad_cornerlop.bench batch --only
+sweep`` gives the wall-clock ratios.
 """
 
 from __future__ import annotations
@@ -77,16 +85,16 @@ def _dask_cpu(client) -> float:
 def _measure(run, repeat, other_cpu):
     """``repeat`` runs of ``run()`` (a list of results): ``(wall, cpu, results, split)``, the
     least wall time and the least CPU seconds (each the least disturbed by other work), cpu the
-    CPU of this process plus ``other_cpu()`` (the workers) over a run, and ``split`` that
-    least-CPU run's ``(this process, the others)``."""
+    CPU of this process plus ``other_cpu()`` (the workers) over a run, and the results and
+    ``split``, ``(this process, the others)``, of that least-CPU run."""
     wall, cpu, out, split = np.inf, np.inf, None, None
     for _ in range(repeat):
         w0, c0, o0 = time.perf_counter(), time.process_time(), other_cpu()
-        out = run()
+        res = run()
         wall = min(wall, time.perf_counter() - w0)
         here, other = time.process_time() - c0, other_cpu() - o0
         if here + other < cpu:
-            cpu, split = here + other, (here, other)
+            cpu, split, out = here + other, (here, other), res
     return wall, cpu, out, split
 
 
@@ -260,7 +268,8 @@ def _dask_sweep(jobs, repeat, quiet, srcs, options, line, runs, first_cpu):
 
 def overhead(repeat, n, use_dask=True):
     """Per item, over serial: the CPU (all processes) and the wall time of a process pool and
-    of Dask, one worker each, on ``n`` unit squares."""
+    of Dask, one worker each, on ``n`` unit squares. Returns what to run last: the same over
+    serial with this process's allocator set as the workers set theirs."""
     import shapely
 
     import cad_cornerlop as cl
@@ -268,31 +277,47 @@ def overhead(repeat, n, use_dask=True):
     srcs = [shapely.box(0, 0, 1, 1)] * n
     kw = {"max_area": 0.5}
     tri = cl.mesh(srcs[0], **kw).n_triangles
-    w_s, c_s, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor="serial", progress=False)),
-                           repeat, lambda: 0.0)
+    serial = lambda: list(cl.mesh_many(srcs, kw, executor="serial", progress=False))  # noqa: E731
+    w_s, c_s, _, _ = _measure(serial, repeat, lambda: 0.0)
     print(f"overhead: {n} unit squares of {tri} triangles; serial {1e3 * w_s / n:.3f} ms wall, "
           f"{1e3 * c_s / n:.3f} ms CPU per item; load average {os.getloadavg()[0]:.1f}")
+    got = []  # (name, wall, cpu, cpu without the idle)
     w, c, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, jobs=1, progress=False)), repeat,
-                       _children_cpu)
-    print(f"  process pool, 1 worker: +{1e3 * (c - c_s) / n:.3f} ms CPU, +{1e3 * (w - w_s) / n:.3f} "
-          "ms wall per item (pool start-up included)")
+                          _children_cpu)
+    got.append(("process pool, 1 worker (start-up included)", w, c, c))
     if use_dask:
         try:
             cluster, client = _dask_cluster(1)
         except ImportError as exc:
             print(f"  dask: skipped ({exc})")
-            return
-        try:
-            list(cl.mesh_many(srcs[:4], kw, executor=client, progress=False))  # warm
-            idle = _idle_rate(client)
-            w, c, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
-                               repeat, lambda: _dask_cpu(client))
-            print(f"  dask, 1 worker (QUIET_DASK): +{1e3 * (c - c_s) / n:.3f} ms CPU (+{1e3 * (c - idle * w - c_s) / n:.3f} "
-                  f"without the idle {idle:.3f} CPU s per s), +{1e3 * (w - w_s) / n:.3f} ms wall per "
-                  "item (cluster already up)")
-        finally:
-            client.close()
-            cluster.close()
+            cluster = None
+        if cluster is not None:
+            try:
+                list(cl.mesh_many(srcs[:4], kw, executor=client, progress=False))  # warm
+                idle = _idle_rate(client)
+                w, c, _, _ = _measure(lambda: list(cl.mesh_many(srcs, kw, executor=client, progress=False)),
+                                      repeat, lambda: _dask_cpu(client))
+                got.append((f"dask, 1 worker, QUIET_DASK (cluster up; idle {idle:.3f} CPU s per s)",
+                            w, c, c - idle * w))
+            finally:
+                client.close()
+                cluster.close()
+
+    def show(ws, cs, what):
+        for name, w, c, c_busy in got:
+            print(f"  {name}: +{1e3 * (c - cs) / n:.3f} ms CPU (+{1e3 * (c_busy - cs) / n:.3f} "
+                  f"without the idle), +{1e3 * (w - ws) / n:.3f} ms wall per item, over {what}")
+
+    show(w_s, c_s, "serial")
+
+    def over_serial_with_workers_malloc():
+        _set_own_malloc()
+        w_m, c_m, _, _ = _measure(serial, repeat, lambda: 0.0)
+        print(f"overhead again: serial with the workers' malloc {1e3 * w_m / n:.3f} ms wall, "
+              f"{1e3 * c_m / n:.3f} ms CPU per item; load average {os.getloadavg()[0]:.1f}")
+        show(w_m, c_m, "serial with the workers' malloc")
+
+    return over_serial_with_workers_malloc
 
 
 def main(argv=None):
@@ -302,11 +327,20 @@ def main(argv=None):
     p.add_argument("--tiny", type=int, default=200, help="items of the overhead run (default 200)")
     p.add_argument("--only", default="sweep,overhead", help="comma-separated: sweep, overhead")
     p.add_argument("--no-dask", action="store_true", help="skip the Dask runs")
+    p.add_argument("--first-alone", action="store_true", help="run the first item alone as with "
+                   "an incomplete numba cache, to compare")
     a = p.parse_args(argv)
+    if a.first_alone:
+        from .. import batch
+
+        batch._solo_first = lambda pool, kind: True
+        batch._kernels_cached = lambda: False  # for the estimate on cores of their own
     parts = set(a.only.split(","))
-    last = sweep(a.jobs, a.repeat, not a.no_dask) if "sweep" in parts else None
+    last = []  # the runs under the workers' allocator settings, which this process keeps
+    if "sweep" in parts:
+        last.append(sweep(a.jobs, a.repeat, not a.no_dask))
     if "overhead" in parts:
-        overhead(a.repeat, a.tiny, not a.no_dask)
-    if last is not None:
-        last()
+        last.append(overhead(a.repeat, a.tiny, not a.no_dask))
+    for run in last:
+        run()
     return 0
