@@ -15,6 +15,7 @@ import pytest
 import shapely
 
 import cad_cornerlop as cl
+from cad_cornerlop import batch
 from cad_cornerlop.curves import PyCurve
 from cad_cornerlop.refine import _curves
 
@@ -139,7 +140,7 @@ def _check_mixed(out, srcs, kw):
     assert len(out) == len(srcs)
     assert isinstance(out[3], cl.CADError) and "empty" in str(out[3])
     # the item that cannot be sent gives its own error; nothing else stops
-    assert isinstance(out[5], cl.batch.TransportError) and "serial" in str(out[5])
+    assert isinstance(out[5], batch.TransportError) and "serial" in str(out[5])
     for k in (0, 1, 2, 4, 6):
         assert isinstance(out[k], cl.Mesh), out[k]
         same_mesh(out[k], cl.mesh(srcs[k], **kw))  # checked against meshing here, one at a time
@@ -185,7 +186,7 @@ class _InlineExecutor(Executor):
     def submit(self, fn, tasks, malloc):
         from concurrent.futures import Future
 
-        assert fn is cl.batch._run_chunk
+        assert fn is batch._run_chunk
         self.chunks.append(len(tasks))
         self.malloc.append(malloc)
         fut = Future()
@@ -198,13 +199,13 @@ def test_first_item_alone_only_when_a_kernel_is_not_cached(monkeypatch, cached):
     """With every kernel in the disk cache, all workers start at once (no chunk of one item
     first); without, the first item goes alone. Both ways the meshes are the serial ones, the
     PRCC sources come back as themselves, and the workers are sent WORKER_MALLOC."""
-    monkeypatch.setattr(cl.batch, "_kernels_cached", lambda: cached)
+    monkeypatch.setattr(batch, "_kernels_cached", lambda: cached)
     srcs = [cl.PRCC.from_shapely(shapely.box(0, 0, 1 + k / 10, 1)) for k in range(12)]
     pool = _InlineExecutor()
     out = list(cl.mesh_many(srcs, executor=pool, max_area=0.05))
     assert (pool.chunks[0] == 1) == (not cached)
     assert sum(pool.chunks) == len(srcs) and len(pool.chunks) < len(srcs)
-    assert pool.malloc == [cl.batch.WORKER_MALLOC] * len(pool.chunks)
+    assert pool.malloc == [batch.WORKER_MALLOC] * len(pool.chunks)
     for s, m in zip(srcs, out):
         assert m.prcc is s and m.verify().ok
         same_mesh(m, cl.mesh(s, max_area=0.05))
@@ -216,14 +217,14 @@ def test_kernels_cached_is_every_kernel_but_the_tests_own(monkeypatch):
     names = set(precompile.kernels())
     assert names >= precompile.TEST_ONLY  # the test-only kernels are among them (imported)
     monkeypatch.setattr(precompile, "_ready", lambda d: True)
-    assert cl.batch._kernels_cached()
+    assert batch._kernels_cached()
     some = next(iter(sorted(names - precompile.TEST_ONLY)))
     ready = lambda d: f"{d.py_func.__module__}.{d.__name__}" != some  # noqa: E731
     monkeypatch.setattr(precompile, "_ready", ready)
-    assert not cl.batch._kernels_cached()  # one kernel missing: the first item goes alone
+    assert not batch._kernels_cached()  # one kernel missing: the first item goes alone
     test_only = lambda d: f"{d.py_func.__module__}.{d.__name__}" not in precompile.TEST_ONLY  # noqa: E731
     monkeypatch.setattr(precompile, "_ready", test_only)
-    assert cl.batch._kernels_cached()
+    assert batch._kernels_cached()
 
 
 _FAULTS = """
@@ -279,8 +280,8 @@ def test_dask_local_cluster_matches_serial(dask_client):
     # each worker set its allocator (glibc), and is known to have every kernel it needs
     malloc = dask_client.run(eval, "__import__('cad_cornerlop.batch').batch._malloc_set")
     if sys.platform.startswith("linux"):
-        assert list(malloc.values()) == [cl.batch.WORKER_MALLOC] * 2
-    assert cl.batch._solo_first(dask_client, "dask") == (not cl.batch._kernels_cached())
+        assert list(malloc.values()) == [batch.WORKER_MALLOC] * 2
+    assert batch._solo_first(dask_client, "dask") == (not batch._kernels_cached())
 
 
 def test_cli_batch_writes_one_file_per_input(tmp_path, capsys):
