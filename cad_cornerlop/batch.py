@@ -34,10 +34,11 @@ __all__ = ["mesh_many", "Deferred", "TransportError", "QUIET_DASK", "WORKER_MALL
 
 #: Dask settings for a cluster on a small machine, to set (``dask.config.set(QUIET_DASK)``)
 #: before the cluster starts: Dask's event-loop tick (20 ms), system monitor (0.5 s) and memory
-#: monitor (0.1 s) cost a two-worker LocalCluster 0.23 CPU s per second of wall clock when idle
-#: (scheduler, workers, nannies; 0.04 with these), a tenth of a 2-core machine that the meshes
-#: do not get; the statistical profiler samples every worker thread each 10 ms. None of these
-#: changes what runs, only how often Dask looks at it.
+#: monitor (0.1 s), with the statistical profiler (it samples every worker thread each 10 ms),
+#: cost a two-worker LocalCluster 0.08-0.15 CPU s per second of wall clock when idle
+#: (scheduler, workers, nannies; 0.014-0.021 with these), and 0.2-0.4 s more than these per
+#: airfoil sweep while it runs: CPU that the meshes of a 2-core machine do not get. None of
+#: these changes what runs, only how often Dask looks at it.
 QUIET_DASK = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
