@@ -22,8 +22,12 @@ and the curve's edge-length bound. Then flips make the mesh Delaunay again.
 import numpy as np
 from numba import njit
 
+from ..engine._predicates import incircle, indiametral, orient2d
+from ._construct import sin2_min_angle
 from ._curves import PYTHON_KIND, point
-from ._smooth import (_gather_star, _in_ball, _repair_star, _slide_valid, _star_q, _valid)
+from ._smooth import (_AREA_MARGIN, _gather_star, _in_ball, _repair, _repair_star,
+                      _slide_valid, _star_q)
+from ._topo import vindex
 
 
 #: A point stays if its ODT step is shorter than sqrt(_STILL2) times its shortest spoke.
@@ -31,29 +35,80 @@ _STILL2 = 0.01 ** 2
 
 
 @njit(cache=True, inline="always")
-def _odt_point(xy, link, n, ox, oy):
-    """The area-weighted mean of the circumcentres of the star triangles (v, link[i],
-    link[i + 1]) of a point at (ox, oy); (ox, oy) if the star has no area."""
-    sx = 0.0
-    sy = 0.0
-    sw = 0.0
+def _star_q_at(lx, ly, n, x, y, floor):
+    """:func:`._smooth._star_q` for a star whose link coordinates are cached in ``lx, ly``
+    (every triangle in the domain): the smallest sin^2-angle of the triangles (x, y),
+    (lx[i], ly[i]), (lx[i + 1], ly[i + 1]), stopping early once one is no better than ``floor``."""
+    m = 2.0
     for i in range(n):
-        ax = xy[link[i], 0] - ox
-        ay = xy[link[i], 1] - oy
-        bx = xy[link[i + 1], 0] - ox
-        by = xy[link[i + 1], 1] - oy
-        d = 2.0 * (ax * by - ay * bx)  # 4 |T|
-        if d <= 0.0:
-            return ox, oy
-        a2 = ax * ax + ay * ay
-        b2 = bx * bx + by * by
-        # the circumcentre relative to v is (by a2 - ay b2, ax b2 - bx a2) / d, |T| = d / 4
-        sx += 0.25 * (by * a2 - ay * b2)
-        sy += 0.25 * (ax * b2 - bx * a2)
-        sw += 0.25 * d
-    if sw <= 0.0:
-        return ox, oy
-    return ox + sx / sw, oy + sy / sw
+        q = sin2_min_angle(x, y, lx[i], ly[i], lx[i + 1], ly[i + 1])
+        if q < m:
+            m = q
+            if m <= floor:
+                return m
+    return m
+
+
+@njit(cache=True)
+def _valid_at(xy, vinc, inext, sa, sb, link, outer, amax, lx, ly, n, x, y, balls, bd2):
+    """:func:`._smooth._valid` (the same exact checks, in the same order) reading the link
+    coordinates from ``lx, ly``: a copy, because reading them from ``xy`` through ``link``
+    again in every check of every sweep was measurable (see :func:`odt_sweep`)."""
+    for i in range(n):
+        o = outer[i]  # flips may make the vertex across a link edge a neighbour
+        if o >= 0:
+            r = vinc[o]
+            while r >= 0:
+                s = r >> 1
+                if indiametral(xy[sa[s], 0], xy[sa[s], 1], xy[sb[s], 0], xy[sb[s], 1], x, y) <= 0.0:
+                    return False
+                r = inext[r]
+        ax, ay = lx[i], ly[i]
+        bx, by = lx[i + 1], ly[i + 1]
+        if orient2d(x, y, ax, ay, bx, by) <= 0.0:
+            return False
+        if 0.5 * ((ax - x) * (by - y) - (ay - y) * (bx - x)) > _AREA_MARGIN * amax[i]:
+            return False
+        r = vinc[link[i]]  # subcurves at a link vertex: their diametral disks stay empty
+        while r >= 0:
+            s = r >> 1
+            if indiametral(xy[sa[s], 0], xy[sa[s], 1], xy[sb[s], 0], xy[sb[s], 1], x, y) <= 0.0:
+                return False
+            r = inext[r]
+    for k in range(len(balls)):
+        p = balls[k]
+        if (xy[p, 0] - x) ** 2 + (xy[p, 1] - y) ** 2 < bd2[p]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _repair_moved(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, outer, lx, ly, n,
+                  v, tmask):
+    """Lawson flips after free point v moved (its star all in the domain, no ghost): as
+    :func:`._smooth._repair_star`, but only the star edges that fail the exact in-circle test
+    now go on the stack (a moved star's other edges stay locally Delaunay, and only a flip's
+    quad sides can stop being so). The test is the one :func:`._smooth._repair` makes, from
+    the cached link coordinates and the vertices across (``outer``); ~97% of the 2n edges
+    pass it, and skipping their topology look-ups saved ~30% of a sweep. The star's slots and
+    the flipped ones are set in ``tmask``. Returns the flips (-1: the stack overflowed)."""
+    top = 0
+    x, y = xy[v, 0], xy[v, 1]
+    for i in range(n):
+        t = star[i]
+        tmask[t] = True
+        j = vindex(tri, t, v)
+        o = outer[i]  # the link edge (opposite v) against the vertex across it
+        if o >= 0 and incircle(x, y, lx[i], ly[i], lx[i + 1], ly[i + 1], xy[o, 0], xy[o, 1]) > 0.0:
+            stack[2 * top], stack[2 * top + 1] = t, j
+            top += 1
+        k = i + 2 if i + 2 <= n else 1  # the spoke v-link[i + 1] against link[i + 2]
+        if incircle(lx[i], ly[i], lx[i + 1], ly[i + 1], x, y, lx[k], ly[k]) > 0.0:
+            stack[2 * top], stack[2 * top + 1] = t, (j + 1) % 3
+            top += 1
+    if top == 0:
+        return 0
+    return _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top, tmask)
 
 
 @njit(cache=True)
@@ -120,12 +175,26 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
     to ``keep[:moved]``, every triangle slot a move or a flip rewrote is set in ``tmask``.
     Returns how many moved, as
     ``-moved - 1`` if a flip cascade outgrew its stack (then :func:`._smooth.repair_all` must
-    run before anything else uses the triangulation)."""
+    run before anything else uses the triangulation).
+
+    Where a sweep's time goes (the CAD plate at 1.58M triangles, 790k free points, ~98% of them
+    moving in each of the first three sweeps; CPU seconds, best of 3, load ~4 on 2 cores):
+    walking the stars alone 0.22 s (the points in insertion order; a Morton order, 0.19 s to
+    sort, walked no faster, a random order took 1.2 s: the arrays are ~100 MB, far over the
+    cache, so the visiting order is what keeps the walk cheap); the ODT point +0.05 s; the
+    smallest angle at the old and new positions +0.26 s; the exact checks +0.12 s; moving and
+    the Lawson flips (~2.6% of the moves flip) the rest, 1.06 s a sweep in all. Reading the
+    link coordinates once per star (``lx, ly``), the star's own smallest angle only when the
+    new position is not above kappa, and only the failing star edges on the flip stack
+    (:func:`_repair_moved`) made it 0.63-0.76 s, with bit-identical results (points,
+    triangles, neighbours on the plate at 16k, 160k and 1.58M triangles)."""
     link = np.empty(64, np.int64)
     star = np.empty(64, np.int64)
     outer = np.empty(64, np.int64)
     amax = np.empty(64)
     dom = np.zeros(64, np.bool_)
+    lx = np.empty(64)  # the link's coordinates, read once per star
+    ly = np.empty(64)
     stack = np.empty(2 * 65536, np.int64)
     overflow = False
     moved = 0
@@ -148,29 +217,56 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
         if n == 0:
             continue
         ox, oy = xy[v, 0], xy[v, 1]
-        if _in_ball(xy, balls, bd2, ox, oy, 9.0):
+        if len(balls) and _in_ball(xy, balls, bd2, ox, oy, 9.0):
             continue
-        tx, ty = _odt_point(xy, link, n, ox, oy)
-        ell2 = 0.0  # the shortest spoke, squared
+        for i in range(n + 1):
+            lx[i] = xy[link[i], 0]
+            ly[i] = xy[link[i], 1]
+        # the ODT point: the area-weighted mean of the star's circumcentres, relative to v
+        # (circumcentre (by a2 - ay b2, ax b2 - bx a2) / d, d = 4 |T|), and the shortest spoke
+        sx = 0.0
+        sy = 0.0
+        sw = 0.0
+        ell2 = np.inf
+        flat = False
         for i in range(n):
-            d2 = (xy[link[i], 0] - ox) ** 2 + (xy[link[i], 1] - oy) ** 2
-            if i == 0 or d2 < ell2:
-                ell2 = d2
+            ax = lx[i] - ox
+            ay = ly[i] - oy
+            bx = lx[i + 1] - ox
+            by = ly[i + 1] - oy
+            d = 2.0 * (ax * by - ay * bx)
+            flat |= d <= 0.0
+            a2 = ax * ax + ay * ay
+            b2 = bx * bx + by * by
+            sx += 0.25 * (by * a2 - ay * b2)
+            sy += 0.25 * (ax * b2 - bx * a2)
+            sw += 0.25 * d
+            ell2 = min(ell2, a2)
+        if flat or sw <= 0.0:
+            continue  # a star triangle with no area (in floats): no ODT point
+        tx = ox + sx / sw
+        ty = oy + sy / sw
         if (tx - ox) ** 2 + (ty - oy) ** 2 < _STILL2 * ell2:
             continue  # (nearly) where ODT wants it: not worth the checks and the flips
-        cur = _star_q(xy, link, dom, n, ox, oy)
-        floor = min(cur, sin2_floor)
+        # the floor is min(star's smallest angle now, kappa); the star's own smallest angle is
+        # needed only when the new position is not above kappa (after the refinement almost
+        # never): computing it lazily saved ~12% of a sweep, with the same decisions
+        cur = -3.0
         for f in (1.0, 0.5):
             x = ox + f * (tx - ox)
             y = oy + f * (ty - oy)
-            q = _star_q(xy, link, dom, n, x, y, floor)
-            if q > floor and _valid(xy, vinc, inext, sa, sb, link, outer, amax, n, x, y, balls, bd2):
+            if not _star_q_at(lx, ly, n, x, y, sin2_floor) > sin2_floor:
+                if cur == -3.0:
+                    cur = _star_q_at(lx, ly, n, ox, oy, -2.0)
+                if cur >= sin2_floor or not _star_q_at(lx, ly, n, x, y, cur) > cur:
+                    continue
+            if _valid_at(xy, vinc, inext, sa, sb, link, outer, amax, lx, ly, n, x, y, balls, bd2):
                 xy[v, 0] = x
                 xy[v, 1] = y
                 keep[moved] = v
                 moved += 1
-                if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v,
-                                tmask) < 0:
+                if _repair_moved(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star,
+                                 outer, lx, ly, n, v, tmask) < 0:
                     overflow = True
                 break
     return -moved - 1 if overflow else moved
