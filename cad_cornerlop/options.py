@@ -114,12 +114,16 @@ class Options:
                                 help="largest edge length on the boundary curves, or on input "
                                      "curve CURVE (an index; repeatable)"))
     curve_size: float | None = _opt(
-        1.0,
+        0.8,
         "With a size bound (``max_area``, ``region_max_area``, ``size``): the mesh edges on "
         "every curve at most this many times the side of the equilateral triangle at the "
-        "smallest bound next to the curve, as gmsh meshes its curves at the target size first. "
-        "None: curves are split only where encroached, by ``max_edge`` and ``max_deflection``, "
-        "which leaves boundary edges up to ~1.4 times that side.",
+        "smallest bound next to the curve, as gmsh meshes its curves at the target size first "
+        "(curves are split at parameter midpoints, so the edges end between half this and "
+        "this). 0.8 rather than 1: on the CAD plate the P1 error per triangle is then 0.94-0.99 "
+        "of gmsh's from 10k to 1.6M triangles instead of 0.98-1.10 (``python -m "
+        "cad_cornerlop.bench quality``). None: curves are split only where encroached, by "
+        "``max_edge`` and ``max_deflection``, which leaves boundary edges up to ~1.4 times that "
+        "side.",
         flag=dict(type=positive_number, metavar="F", help="curve edges at most F times the side of the "
                   "equilateral triangle at the size bound"))
     max_deflection: float | None = _opt(
@@ -290,9 +294,10 @@ class Options:
 
 #: Preset name to the fields it sets (the rest are the defaults above).
 PRESETS = {
-    # the field defaults above: kappa 30, three ODT sweeps, curve edges at the target size
-    # (bench quality: P1 error x triangles 0.975 of gmsh's at 10k triangles on the CAD plate,
-    # 1.027 at 1M; 1.31 with the proven settings)
+    # the field defaults above: kappa 30, three ODT sweeps, curve edges at 0.8 of the target
+    # size (bench quality: P1 error x triangles 0.987 of gmsh's at 10k triangles on the CAD
+    # plate, 0.958 at 30k, 0.944 at 100k, 0.982 at 1M; with curve_size 1: 0.975, 1.065, 1.102,
+    # 1.027; 1.31 with the proven settings)
     "quality": {},
     "proven": {"min_angle": PROVEN_MIN_ANGLE, "steiner": "offcenter", "offcenter_angle": None,
                "smooth": 0, "odt": 0, "curve_size": None, "coarsen": 0, "lop_angle": 90.0,

@@ -150,9 +150,11 @@ def _quad(corner_deg=110.0):
 
 
 def test_a_preset_that_cannot_finish_falls_back_to_proven(monkeypatch):
-    # min_angle 36 with a size bound cannot finish next to a 110 degree corner (it hits the
-    # point cap); a preset with those rules falls back to Algorithm 1 and says so
-    monkeypatch.setitem(O.PRESETS, "strict", {"min_angle": 36.0, "fallback": "proven"})
+    # min_angle 36 with a size bound and curve edges up to the bound's side cannot finish next
+    # to a 110 degree corner (it hits the point cap; with the default curve_size 0.8 it does);
+    # a preset with those rules falls back to Algorithm 1 and says so
+    monkeypatch.setitem(O.PRESETS, "strict", {"min_angle": 36.0, "curve_size": 1.0,
+                                              "fallback": "proven"})
     kw = dict(max_area=0.01, max_points=20_000)
     with pytest.raises(cl.RefinementError, match="max_points=20000"):
         cl.mesh(_quad(), "proven", min_angle=36.0, **kw)  # rules of one's own: no fallback

@@ -59,8 +59,11 @@ def _curve_edge_lengths(m):
                                         (_cq_spline_face, 3e-3)])
 def test_quality_settings_on_cad_faces(face, area):
     """CAD faces (CadQuery, build123d; arcs, an ellipse, a spline): no triangle below 30 deg
-    outside the lopped zones, the mesh verifies, curve edges keep to the side of the
-    equilateral triangle at the bound, and the areas are more even than the default's."""
+    outside the lopped zones, the mesh verifies, curve edges keep to curve_size times the side
+    of the equilateral triangle at the bound, and the ODT sweeps make the areas more even than
+    the same settings without them. (Against curve_size=None the areas need not be more even
+    on faces this small: curve edges between 0.4 and 0.8 of the side grade the mesh toward
+    the boundary; the bracket at 3e-3 gives area CV 0.252 against 0.246 with neither.)"""
     src = face()
     m = cl.mesh(src, max_area=area, **QUALITY)
     assert m.verify().ok and m.completed
@@ -70,8 +73,9 @@ def test_quality_settings_on_cad_faces(face, area):
     side = math.sqrt(4.0 * area / math.sqrt(3.0))
     assert _curve_edge_lengths(m).max() <= QUALITY["curve_size"] * side * (1 + 1e-9)
     plain = cl.mesh(src, max_area=area, min_angle=QUALITY["min_angle"], odt=0, curve_size=None)
-    assert _curve_edge_lengths(plain).max() > side  # so the bound above did something
-    assert area_cv(m.points, m.triangles) < 0.75 * area_cv(plain.points, plain.triangles)
+    assert _curve_edge_lengths(plain).max() > QUALITY["curve_size"] * side  # the bound did something
+    no_odt = cl.mesh(src, max_area=area, **{**QUALITY, "odt": 0})
+    assert area_cv(m.points, m.triangles) < 0.75 * area_cv(no_odt.points, no_odt.triangles)
 
 
 def test_odt_moves_points_and_keeps_the_area_bound_and_kappa():
@@ -127,3 +131,53 @@ def test_bad_quality_values_are_refused(field, bad):
         Options(**{field: bad})
     with pytest.raises(ValueError, match=field):
         cl.mesh(shapely.box(0, 0, 1, 1), **{field: bad})
+
+
+def _not_locally_delaunay(xy, tri, nbr, subcurves):
+    """Interior edges (not subcurves, no ghost on either side) whose apex across lies strictly
+    inside the circumcircle of the triangle on this side (exact signs): (t, i) pairs."""
+    from cad_cornerlop.engine._predicates import incircle_many
+
+    live = (tri >= 0).all(1)
+    t, i = np.nonzero(live[:, None] & (nbr >= 0))
+    u = nbr[t, i]
+    ok = live[u]
+    t, i, u = t[ok], i[ok], u[ok]
+    b, c = tri[t, (i + 1) % 3], tri[t, (i + 2) % 3]
+    keys = {(min(p, q), max(p, q)) for p, q in subcurves}
+    free = np.array([(min(p, q), max(p, q)) not in keys for p, q in zip(b, c)], bool)
+    t, i, u, b, c = t[free], i[free], u[free], b[free], c[free]
+    across = tri[u]
+    d = np.where((across != b[:, None]) & (across != c[:, None]), across, -1).max(1)
+    a = tri[t, i]
+    bad = incircle_many(xy[a], xy[b], xy[c], xy[d]) > 0
+    return list(zip(t[bad], i[bad]))
+
+
+def test_the_odt_sweeps_leave_the_triangulation_delaunay(monkeypatch):
+    """The ODT stage's flips (only the failing edges of a moved star go on the stack) leave
+    every interior edge locally Delaunay before rules 11-13 run again; a two-triangle quad
+    with the wrong diagonal is the control the check must catch."""
+    from cad_cornerlop.refine import driver
+    from cad_cornerlop.refine import _state as S
+
+    xy = np.array([(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.2)])
+    tri = np.array([(0, 1, 3), (1, 2, 3)])  # diagonal 1-3: point 2 is inside the circle of 013
+    nbr = np.array([(1, -1, -1), (-1, 0, -1)])
+    assert _not_locally_delaunay(xy, tri, nbr, []) == [(0, 0), (1, 1)]
+    assert _not_locally_delaunay(xy, tri, nbr, [(1, 3)]) == []  # a subcurve is not flipped
+
+    seen = []
+    odt = driver._odt
+
+    def checked(st, acute, min_angle, sweeps):
+        touched = odt(st, acute, min_angle, sweeps)
+        nt, ns = int(st.cnt[S.NT]), int(st.cnt[S.NS])
+        live = st.sc[:ns] >= 0
+        seen.append(_not_locally_delaunay(st.xy, st.tri[:nt], st.nbr[:nt],
+                                          zip(st.sa[:ns][live], st.sb[:ns][live])))
+        return touched
+
+    monkeypatch.setattr(driver, "_odt", checked)
+    m = cl.mesh(_cq_plate(), max_area=2e-3)
+    assert m.verify().ok and seen == [[]]

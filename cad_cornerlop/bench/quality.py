@@ -48,11 +48,13 @@ CANDIDATES = {
     "k30-odt2-cs1": dict(min_angle=30.0, odt=2, curve_size=1.0),
     "k30-odt3-cs1": dict(min_angle=30.0, odt=3, curve_size=1.0),
     "k30-odt3-cs1-s3": dict(min_angle=30.0, odt=3, curve_size=1.0, smooth=3),
+    "k30-odt2-cs0.8": dict(min_angle=30.0, odt=2, curve_size=0.8),
+    "k30-odt3-cs0.8": dict(min_angle=30.0, odt=3, curve_size=0.8),
     "default": None,
 }
 
 #: The settings recommended for the "quality" preset (issue 15).
-RECOMMENDED = "k30-odt3-cs1"
+RECOMMENDED = "k30-odt3-cs0.8"
 
 
 def plate():
