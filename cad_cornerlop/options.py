@@ -120,7 +120,7 @@ class Options:
         "smallest bound next to the curve, as gmsh meshes its curves at the target size first "
         "(curves are split at parameter midpoints, so the edges end between half this and "
         "this). 0.8 rather than 1: on the CAD plate the P1 error per triangle is then 0.94-0.99 "
-        "of gmsh's from 10k to 1.6M triangles instead of 0.98-1.10 (``python -m "
+        "of gmsh's from 16k to 1.6M triangles instead of 0.975-1.10 (``python -m "
         "cad_cornerlop.bench quality``). None: curves are split only where encroached, by "
         "``max_edge`` and ``max_deflection``, which leaves boundary edges up to ~1.4 times that "
         "side.",

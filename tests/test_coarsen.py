@@ -91,7 +91,9 @@ def test_curved_boundary_points_stay_on_the_circle():
            cl.curves.Line((2, 1), (0, 1)), cl.curves.Line((0, 1), (0, 0))]
     hole = [cl.curves.CircleArc((1.0, 0.5), 0.3, 0.0, 2 * math.pi)]
     prcc = cl.PRCC.from_faces([[box, hole]])
-    plain, fewer = _pair(prcc, min_angle=25.0, max_area=0.002)
+    # curve_size=None: with the default 0.8 the circle's edges are already at their bound
+    # (0.8 of the side at max_area), so no circle point can go
+    plain, fewer = _pair(prcc, min_angle=25.0, max_area=0.002, curve_size=None)
     assert fewer.n_points < plain.n_points
     circle = [c for c, crv in enumerate(prcc.curves) if isinstance(crv, cl.curves.CircleArc)]
     sel = np.isin(fewer.edge_curve, circle)
