@@ -52,8 +52,8 @@ def _star_q_at(lx, ly, n, x, y, floor):
 @njit(cache=True)
 def _valid_at(xy, vinc, inext, sa, sb, link, outer, amax, lx, ly, n, x, y, balls, bd2):
     """:func:`._smooth._valid` (the same exact checks, in the same order) reading the link
-    coordinates from ``lx, ly``: a copy, because reading them from ``xy`` through ``link``
-    again in every check of every sweep was measurable (see :func:`odt_sweep`)."""
+    coordinates from ``lx, ly``: a copy, part of the change that made a sweep ~35% faster
+    (:func:`odt_sweep`: the coordinates are read from ``xy`` through ``link`` once per star)."""
     for i in range(n):
         o = outer[i]  # flips may make the vertex across a link edge a neighbour
         if o >= 0:
@@ -89,9 +89,10 @@ def _repair_moved(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, ou
     :func:`._smooth._repair_star`, but only the star edges that fail the exact in-circle test
     now go on the stack (a moved star's other edges stay locally Delaunay, and only a flip's
     quad sides can stop being so). The test is the one :func:`._smooth._repair` makes, from
-    the cached link coordinates and the vertices across (``outer``); ~97% of the 2n edges
-    pass it, and skipping their topology look-ups saved ~30% of a sweep. The star's slots and
-    the flipped ones are set in ``tmask``. Returns the flips (-1: the stack overflowed)."""
+    the cached link coordinates and the vertices across (``outer``); 2.6% of the moves flip at
+    all, and skipping the topology look-ups of the edges that pass took 15-25% off a sweep
+    (single runs at 1.58M triangles, load ~4). The star's slots and the flipped ones are set
+    in ``tmask``. Returns the flips (-1: the stack overflowed)."""
     top = 0
     x, y = xy[v, 0], xy[v, 1]
     for i in range(n):
@@ -250,7 +251,8 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
             continue  # (nearly) where ODT wants it: not worth the checks and the flips
         # the floor is min(star's smallest angle now, kappa); the star's own smallest angle is
         # needed only when the new position is not above kappa (after the refinement almost
-        # never): computing it lazily saved ~12% of a sweep, with the same decisions
+        # never), so it is computed only then, with the same decisions (the smallest angles
+        # at both positions cost 0.26 s of a 1.06 s sweep at 1.58M triangles)
         cur = -3.0
         for f in (1.0, 0.5):
             x = ox + f * (tx - ox)
