@@ -15,7 +15,6 @@ its first moment) loads neither numba nor scipy.
 import importlib
 import os
 import sys
-import types
 
 __version__ = "0.1.0"
 
@@ -77,7 +76,7 @@ _LAZY = {
     "mesh_many": ".batch",
     "delaunay": ".engine.delaunay",
     "read": ".io",
-    "Mesh": ".mesh",
+    "Mesh": ".result",
     "Options": ".options",
     "PROVEN_MIN_ANGLE": ".options",
     "PRCC": ".prcc",
@@ -115,31 +114,3 @@ def __getattr__(name):
 
 def __dir__():
     return sorted(set(globals()) | set(__all__))
-
-
-class _Package(types.ModuleType):
-    """The package's module type: ``cad_cornerlop.mesh`` is the function :func:`mesh`.
-
-    Importing the submodule ``cad_cornerlop.mesh`` (the :class:`Mesh` class; any module that
-    uses it does) sets the package attribute of the same name to that submodule; this property
-    keeps the function there, whatever was imported first.
-    """
-
-    @property
-    def mesh(self):
-        return self.__dict__.get("_mesh_function") or _load_mesh_function(self)
-
-    @mesh.setter
-    def mesh(self, value):
-        if not isinstance(value, types.ModuleType):  # the import system sets the submodule
-            self.__dict__["_mesh_function"] = value
-
-
-def _load_mesh_function(pkg):
-    from .api import mesh
-
-    pkg.__dict__["_mesh_function"] = mesh
-    return mesh
-
-
-sys.modules[__name__].__class__ = _Package

@@ -1,6 +1,6 @@
 """Second-order meshes: 6-node triangles with the midpoints of curve edges on the exact curves.
 
-:func:`elevate` turns a first-order :class:`~cad_cornerlop.mesh.Mesh` into a second-order one:
+:func:`elevate` turns a first-order :class:`~cad_cornerlop.result.Mesh` into a second-order one:
 
 - ``triangles`` become ``(m, 6)`` in gmsh's (and VTK's, meshio's) node order, the three vertices
   then the midpoints of the edges 0-1, 1-2, 2-0; ``edges`` become ``(E, 3)``, the midpoint last;

@@ -1,4 +1,4 @@
-"""The invariant checker and the quality report of a :class:`~cad_cornerlop.mesh.Mesh`.
+"""The invariant checker and the quality report of a :class:`~cad_cornerlop.result.Mesh`.
 
 :func:`verify` checks what Lemma 6 of Pav & Walkington promises, with exact predicates:
 

@@ -32,12 +32,13 @@ def test_import_loads_no_numba_and_compiles_nothing():
 
 
 def test_mesh_is_the_function_whatever_is_imported_first():
-    # importing the submodule cad_cornerlop.mesh sets the package attribute of that name
-    r = _python("import cad_cornerlop.mesh, cad_cornerlop.io, sys, cad_cornerlop as cl\n"
-                "print(callable(cl.mesh), type(sys.modules['cad_cornerlop.mesh']).__name__,\n"
+    # the Mesh class lives in cad_cornerlop.result: no submodule shares the function's name,
+    # so importing the modules that use the class first leaves cl.mesh the function
+    r = _python("import cad_cornerlop.result, cad_cornerlop.io, sys, cad_cornerlop as cl\n"
+                "print(callable(cl.mesh), 'cad_cornerlop.mesh' in sys.modules,\n"
                 "      cl.mesh.__module__, cl.Mesh.__module__)")
     assert r.returncode == 0, r.stderr
-    assert r.stdout.split() == ["True", "module", "cad_cornerlop.api", "cad_cornerlop.mesh"]
+    assert r.stdout.split() == ["True", "False", "cad_cornerlop.api", "cad_cornerlop.result"]
 
 
 def test_compile_watch_tells_once_and_times(capsys):

@@ -10,7 +10,7 @@ from scipy.integrate import quad
 import cad_cornerlop as cl
 from cad_cornerlop.curves import CircleArc, EllipseArc
 from cad_cornerlop.high_order import elevate, jacobian_bernstein
-from cad_cornerlop.mesh import Mesh
+from cad_cornerlop.result import Mesh
 
 
 def test_ellipse_midpoints_halve_the_arc_length():

@@ -17,7 +17,7 @@ from scipy.spatial import Delaunay
 from cad_cornerlop.errors import FormatError, InputError
 from cad_cornerlop.io import SUPPORTED, read, write
 from cad_cornerlop.io.msh import read_msh, write_msh
-from cad_cornerlop.mesh import Mesh
+from cad_cornerlop.result import Mesh
 
 #: curve index -> CAD edge (source): bottom-left, bottom-right, right, top-right, top-left, left,
 #: the 4 sides of the hole (one CAD edge, a closed loop), the interface x = 1 between the regions

@@ -58,7 +58,7 @@ def write(mesh, path, **options):
     Examples
     --------
     >>> import numpy as np, tempfile, os
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]))
     >>> d = tempfile.mkdtemp()
     >>> write(m, os.path.join(d, "t.msh"), binary=True)

@@ -1,4 +1,4 @@
-"""The gmsh physical-group layout of a :class:`~cad_cornerlop.mesh.Mesh`: entities, groups, tags.
+"""The gmsh physical-group layout of a :class:`~cad_cornerlop.result.Mesh`: entities, groups, tags.
 
 Every writer that knows about named groups (``io/msh/``, ``io/meshio_bridge.py``) takes its
 numbering from here, so a mesh is numbered the same way in every file.
@@ -130,7 +130,7 @@ def physical_groups(mesh) -> list:
     Examples
     --------
     >>> import numpy as np
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]),
     ...          edges=np.array([[0, 1]]), edge_curve=np.array([0]), curve_source=np.array([3]))
     >>> physical_groups(m)

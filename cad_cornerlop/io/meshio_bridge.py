@@ -33,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import FormatError
-from ..mesh import Mesh
+from ..result import Mesh
 from . import groups as _groups
 
 #: extension -> (meshio format name, what survives a round trip)

@@ -51,7 +51,7 @@ def plot(mesh, *, screenshot=None, show_curves=True, show_balls=True, histogram=
     Examples
     --------
     >>> import numpy as np
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]))
     >>> fig = plot(m)
     >>> len(fig.axes)  # mesh, its colour bar, histogram

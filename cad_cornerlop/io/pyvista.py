@@ -49,7 +49,7 @@ def to_pyvista(mesh, *, in_3d=False):
     Examples
     --------
     >>> import numpy as np
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]))
     >>> grid = to_pyvista(m)
     >>> grid.n_cells, round(float(grid.cell_data["min_angle"][0]), 6)

@@ -25,7 +25,7 @@ def load(path):
     Examples
     --------
     >>> import numpy as np, tempfile, os
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]),
     ...          edges=np.array([[0, 1]]), edge_curve=np.array([0]))
     >>> path = os.path.join(tempfile.mkdtemp(), "t.msh")

@@ -1,4 +1,4 @@
-"""Orchestration of the refinement: PRCC in, :class:`~cad_cornerlop.mesh.Mesh` out.
+"""Orchestration of the refinement: PRCC in, :class:`~cad_cornerlop.result.Mesh` out.
 
 Python does the set-up, grows the arrays when the kernel asks, and runs the final rounds
 (every bad triangle queued once more; ``size(x, y)`` evaluated vectorised on the triangles'
@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 from ..engine.delaunay import build
 from ..errors import RefinementError
-from ..mesh import Mesh
+from ..result import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K

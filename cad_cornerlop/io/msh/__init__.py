@@ -16,7 +16,7 @@ Quotations are from the gmsh reference manual, section "MSH file format". The sp
 
 The last rule lets us add a ``$CornerlopMesh`` section (one line of JSON: curve ids, group
 definitions, lopped vertices, ball radii, ...) that gmsh, meshio and scikit-fem skip, so that
-:func:`read_msh` gives back the whole :class:`~cad_cornerlop.mesh.Mesh` (``prcc`` excepted).
+:func:`read_msh` gives back the whole :class:`~cad_cornerlop.result.Mesh` (``prcc`` excepted).
 
 Nodes are classified as gmsh itself does: on the lowest-dimensional entity that contains them
 (0D point entities where CAD edges end, then 1D CAD-edge entities, then the region surfaces).
@@ -34,7 +34,7 @@ import json
 import numpy as np
 
 from ...errors import FormatError
-from ...mesh import Mesh
+from ...result import Mesh
 from .. import groups as _groups
 from . import v22, v41
 from ._common import (LINE_OF_ORDER, NODES_PER_TYPE, TRI_OF_ORDER, Bin, Out, Tok, header, layout,
@@ -65,7 +65,7 @@ def write_msh(mesh, path, *, version="4.1", binary=False, metadata=True):
     Examples
     --------
     >>> import numpy as np, tempfile, os
-    >>> from cad_cornerlop.mesh import Mesh
+    >>> from cad_cornerlop.result import Mesh
     >>> m = Mesh(np.array([[0., 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]), np.array([0]))
     >>> path = os.path.join(tempfile.mkdtemp(), "t.msh")
     >>> write_msh(m, path, version="2.2")
