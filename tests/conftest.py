@@ -6,11 +6,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
 
 import pytest  # noqa: E402
-from hypothesis import settings  # noqa: E402
-
-# The same examples on every run (CI reproducible); the per-test settings set the counts.
-settings.register_profile("cornerlop", derandomize=True, deadline=None)
-settings.load_profile("cornerlop")
+# The hypothesis profile: the same examples on every run (CI's), or CORNERLOP_HYPOTHESIS=long
+# for fresh random examples, twenty times as many (tests/hypothesis_profiles.py).
+import hypothesis_profiles  # noqa: E402, F401
 
 from cad_cornerlop.refine import driver  # noqa: E402
 

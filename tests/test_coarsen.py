@@ -22,6 +22,7 @@ from cad_cornerlop.cli import main
 from cad_cornerlop.refine.driver import refine
 
 import shapes
+from hypothesis_profiles import examples
 
 
 def _areas(m):
@@ -198,7 +199,7 @@ def test_with_smoothing_and_optimal_points():
     assert fewer.angles().min() >= 30 - 1e-9
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=8, max_size=40, unique=True),
        st.integers(0, 10**6))
 def test_ears_fill_a_removed_star_with_delaunay_triangles(pts, pick):

@@ -24,7 +24,9 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec  # noqa: E402
 from OCP.TColgp import TColgp_Array1OfPnt  # noqa: E402
 from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal  # noqa: E402
 
-SETTINGS = settings(max_examples=25, deadline=None)
+from hypothesis_profiles import examples  # noqa: E402
+
+SETTINGS = settings(max_examples=examples(25), deadline=None)
 
 
 # --------------------------------------------------------------------------- OCC builders

@@ -21,6 +21,8 @@ from cad_cornerlop.engine._order import brio_order, grid_bits, radix_sort
 from cad_cornerlop.engine._predicates import incircle, orient2d
 from cad_cornerlop.engine.delaunay import build
 
+from hypothesis_profiles import examples
+
 
 # ----------------------------------------------------------------- the invariant checker
 
@@ -290,7 +292,7 @@ def test_duplicates_of_the_first_points():
     check_triangulation(pts, tris, index)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=3, max_size=60))
 def test_property_small_integer_sets(raw):
     pts = np.array(raw, dtype=float)
@@ -303,7 +305,7 @@ def test_property_small_integer_sets(raw):
     check_triangulation(pts, tris, index)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.lists(st.tuples(st.floats(-1e3, 1e3), st.floats(-1e3, 1e3)), min_size=3, max_size=40),
        st.integers(0, 3))
 def test_property_float_sets_snapped(raw, snap):

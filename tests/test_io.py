@@ -19,6 +19,8 @@ from cad_cornerlop.io import SUPPORTED, read, write
 from cad_cornerlop.io.msh import read_msh, write_msh
 from cad_cornerlop.result import Mesh
 
+from hypothesis_profiles import examples
+
 #: curve index -> CAD edge (source): bottom-left, bottom-right, right, top-right, top-left, left,
 #: the 4 sides of the hole (one CAD edge, a closed loop), the interface x = 1 between the regions
 CURVE_SOURCE = np.array([0, 1, 2, 3, 4, 5, 6, 6, 6, 6, 7])
@@ -436,7 +438,7 @@ def random_meshes(draw):
                 curve_source=curve_source, region_names=[f"reg{i}" for i in range(nreg)], **groups)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(m=random_meshes(), variant=st.sampled_from(VARIANTS), metadata=st.booleans())
 def test_random_msh_round_trip(tmp_path, m, variant, metadata):
     from cad_cornerlop.io.groups import physical_groups

@@ -21,6 +21,8 @@ from cad_cornerlop.prcc import PRCC
 
 import shapes  # tests/shapes.py
 
+from hypothesis_profiles import examples
+
 
 def square(x0, y0, x1, y1, ccw=True):
     p = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
@@ -270,7 +272,7 @@ coord = st.integers(0, 6).map(float)
 seg = st.tuples(st.tuples(coord, coord), st.tuples(coord, coord)).filter(lambda s: s[0] != s[1])
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=examples(150), deadline=None)
 @given(seg, seg)
 def test_two_segments_valid_iff_exactly_disjoint_or_sharing_an_end(s1, s2):
     shared = {s1[0], s1[1]} & {s2[0], s2[1]}
@@ -292,7 +294,7 @@ def test_two_segments_valid_iff_exactly_disjoint_or_sharing_an_end(s1, s2):
     assert valid == expect_valid
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(st.lists(st.floats(0.3, 1.0), min_size=3, max_size=12), st.floats(0, 2 * math.pi))
 def test_star_polygons_regions_match_shapely(radii, phase):
     n = len(radii)

@@ -23,6 +23,8 @@ from cad_cornerlop.engine._predicates import (
     orient2d_many,
 )
 
+from hypothesis_profiles import examples
+
 
 def sign(v):
     return (v > 0) - (v < 0)
@@ -148,6 +150,122 @@ def test_indiametral_near_circle():
                     check_indiametral(*a, *b, walk(x, i), walk(y, j))
 
 
+# ---------------------------------------------------------------- hard-case fixture sets
+# The published 1000-case files (Nanevski, Blelloch and Harper's, shipped as test/fixtures by
+# mourner/robust-predicates) could not be fetched here, so these sets are built from the
+# published constructions instead, each checked against exact rational arithmetic, each case
+# also with its points permuted (orient2d: sign flips on a swap; incircle: likewise).
+
+def _grid_near_line():
+    """robust-predicates' near-collinear grid: (0.95, 0.95) + 2^-43 (i, j) / 128 against the
+    line through (18, 18) and (16.8, 16.8) (Shewchuk's Figure 6 at another scale)."""
+    w = 2.0**-43
+    return [(0.95 + w * i / 128, 0.95 + w * j / 128, 18.0, 18.0, 16.8, 16.8)
+            for i in range(0, 128, 3) for j in range(0, 128, 3)]
+
+
+def _ulp_off_diagonal():
+    """c = (x, x (1 + k 2^-53)) next to the exact line y = x through a = (1, 1), b = (2^k, 2^k)."""
+    out = []
+    for x in (0.5, 1.0 / 3.0, 7.0, 1e-10, 3e10, 2.0**-1000, 2.0**1000):
+        for k in (-2, -1, 1, 2):
+            for e in (1, 30, 52):
+                out.append((1.0, 1.0, 2.0**e, 2.0**e, x, x * (1.0 + k * 2.0**-53)))
+    return out
+
+
+def _nearly_parallel_far():
+    """Three points on y = x / 10 with a far third point and one-ulp tilts (a long thin
+    triangle: the sign rests on the last bit of a product)."""
+    out = []
+    for far in (1e3, 1e8, 1e15):
+        for k in range(-2, 3):
+            out.append((0.0, 0.0, far, walk(far / 10, k), 0.1, 0.01))
+    return out
+
+
+def _unit_circle_ulps():
+    """robust-predicates' incircle cases: d one ulp inside and outside the unit circle through
+    (1, 0), (-1, 0), (0, 1), at (0, -1) moved by +-1 ulp, and by up to 3 ulps in each axis."""
+    out = []
+    for dy in (np.nextafter(-1.0, 0.0), np.nextafter(-1.0, -2.0), -1.0):
+        out.append((1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, float(dy)))
+    for i in range(-3, 4):
+        for j in range(-3, 4):
+            out.append((1.0, 0.0, -1.0, 0.0, 0.0, 1.0, walk(0.6, i), walk(-0.8, j)))
+    return out
+
+
+def _scaled_triangles():
+    """robust-predicates' incircle scaling cases: the triangle (0, x), (-x, -x), (x, -x) and
+    d = (0, 0) (inside), (0, 2x) (outside), (0, x) (a vertex: cocircular), x = 1e-64 .. 1e63."""
+    out = []
+    x = 1e-64
+    for _ in range(128):
+        for d in ((0.0, 0.0), (0.0, 2 * x), (0.0, x)):
+            out.append((0.0, x, -x, -x, x, -x, *d))
+        x *= 10
+    return out
+
+
+def _shifted_cocircular():
+    """Four points of the circle x^2 + y^2 = 25 shifted by 2^k (exact for k <= 49, rounded after),
+    the fourth moved by one ulp: the offset swamps the circle's own bits."""
+    out = []
+    for k in (0, 20, 40, 49, 50, 51, 52, 60):
+        o = 2.0**k
+        for m in (-1, 0, 1):
+            out.append((o + 3.0, o + 4.0, o - 4.0, o + 3.0, o + 0.0, o - 5.0, walk(o + 5.0, m), o + 0.0))
+    return out
+
+
+ORIENT_SETS = {"grid_near_line": _grid_near_line, "ulp_off_diagonal": _ulp_off_diagonal,
+               "nearly_parallel_far": _nearly_parallel_far}
+INCIRCLE_SETS = {"unit_circle_ulps": _unit_circle_ulps, "scaled_triangles": _scaled_triangles,
+                 "shifted_cocircular": _shifted_cocircular}
+
+
+@pytest.mark.parametrize("name", sorted(ORIENT_SETS))
+def test_orient_hard_case_sets(name):
+    cases = ORIENT_SETS[name]()
+    signs = set()
+    for ax, ay, bx, by, cx, cy in cases:
+        want = orient_ref(ax, ay, bx, by, cx, cy)
+        signs.add(want)
+        assert sign(orient2d(ax, ay, bx, by, cx, cy)) == want, (ax, ay, bx, by, cx, cy)
+        assert sign(orient2d(bx, by, ax, ay, cx, cy)) == -want
+        assert sign(orient2d(cx, cy, ax, ay, bx, by)) == want
+    assert len(signs) >= 2, signs  # a set whose cases all had one sign would test little
+
+
+@pytest.mark.parametrize("name", sorted(INCIRCLE_SETS))
+def test_incircle_hard_case_sets(name):
+    cases = INCIRCLE_SETS[name]()
+    signs = set()
+    for c in cases:
+        want = incircle_ref(*c)
+        signs.add(want)
+        assert sign(incircle(*c)) == want, c
+        a, b, cc, d = c[0:2], c[2:4], c[4:6], c[6:8]
+        assert sign(incircle(*b, *a, *cc, *d)) == -want  # a swap of a, b flips the sign
+        assert sign(incircle(*b, *cc, *a, *d)) == want
+    assert len(signs) >= 2, signs
+
+
+def test_hard_case_sets_hold_the_published_signs():
+    """The signs robust-predicates' own tests state for these constructions, in Shewchuk's
+    convention as ours: positive when d is inside the circle of a counter-clockwise abc (the
+    unit-circle cases' abc is clockwise, so inside is negative there)."""
+    assert incircle(1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, float(np.nextafter(-1.0, 0.0))) < 0
+    assert incircle(1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, float(np.nextafter(-1.0, -2.0))) > 0
+    x = 1e-64
+    for _ in range(128):
+        assert incircle(0.0, x, -x, -x, x, -x, 0.0, 0.0) > 0  # inside (ours: CCW triangle)
+        assert incircle(0.0, x, -x, -x, x, -x, 0.0, 2 * x) < 0
+        assert incircle(0.0, x, -x, -x, x, -x, 0.0, x) == 0
+        x *= 10
+
+
 # ---------------------------------------------------------------- extreme magnitudes
 
 def test_extreme_magnitudes_and_mixed_spans():
@@ -198,7 +316,7 @@ small = st.tuples(st.sampled_from([0.0, 1.0, 2.0, -1.0, 0.5]), st.sampled_from([
 pts = st.one_of(points, small)
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=examples(400), deadline=None)
 @given(pts, pts, pts)
 def test_orient_matches_fraction_and_antisymmetry(a, b, c):
     s = sign(orient2d(*a, *b, *c))
@@ -207,7 +325,7 @@ def test_orient_matches_fraction_and_antisymmetry(a, b, c):
     assert sign(orient2d(*b, *c, *a)) == s
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(pts, pts, pts, pts)
 def test_incircle_matches_fraction_and_symmetries(a, b, c, d):
     s = sign(incircle(*a, *b, *c, *d))
@@ -217,7 +335,7 @@ def test_incircle_matches_fraction_and_symmetries(a, b, c, d):
     assert sign(incircle(*a, *b, *d, *c)) == -s    # the 4x4 form is alternating in all rows
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 @given(pts, pts, pts)
 def test_indiametral_matches_fraction_and_symmetry(a, b, p):
     s = sign(indiametral(*a, *b, *p))
@@ -233,7 +351,7 @@ window_coord = st.one_of(
 ).filter(lambda x: x == 0.0 or 2.0**-200 <= abs(x) <= 2.0**200)   # the window of _W4 (inside _W2)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(st.lists(window_coord, min_size=8, max_size=8))
 def test_expansion_stage(c):
     assert sign(P._orient2d_expansion(*c[:6])) == orient_ref(*c[:6])
@@ -241,7 +359,7 @@ def test_expansion_stage(c):
     assert sign(P._incircle_expansion(*c)) == incircle_ref(*c)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(st.lists(coord, min_size=8, max_size=8))
 def test_fixed_point_stage(c):
     c6 = np.array(c[:6])
@@ -250,7 +368,7 @@ def test_fixed_point_stage(c):
     assert P._bigint_sign(np.array(c), P._INCIRCLE_MONOMIALS, P._INCIRCLE_SIGNS) == incircle_ref(*c)
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(st.lists(coord, min_size=8, max_size=8))
 def test_exact_dispatch(c):
     """The exact entry points (rescaled expansions or fixed point) on arbitrary finite input."""

@@ -19,6 +19,7 @@ from cad_cornerlop.curves import CircleArc, Line
 from cad_cornerlop.refine.driver import refine
 
 import shapes
+from hypothesis_profiles import examples
 
 
 def _areas(m):
@@ -57,8 +58,9 @@ def test_tiny_input_angles_are_lopped_and_explained(deg):
     m = refine(shapes.wedge(deg), Options())
     assert 0 in m.lopped  # the apex is an acute corner
     q = m.quality()
-    # the input angle itself survives (it is an input angle) and Lemma 6(2) explains it
-    assert q.min_angle == pytest.approx(deg, abs=1e-6) or q.min_angle < cl.PROVEN_MIN_ANGLE
+    # the smallest angle is the input angle itself (one triangle fills the apex: nothing
+    # splits it further) and Lemma 6(2) explains it
+    assert q.min_angle == pytest.approx(deg, abs=1e-9)
     assert len(q.unexplained) == 0
     r = m.ball_radius[list(m.lopped).index(0)]
     far = np.hypot(*m.points[m.triangles[q.below]].reshape(-1, 2).T).max()
@@ -209,7 +211,7 @@ def test_triangle_example_poly_files():
         assert math.isclose(_areas(m).sum(), ref_area, rel_tol=1e-9)
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=examples(12), deadline=None)
 @given(st.lists(st.floats(0.3, 1.0), min_size=5, max_size=14), st.floats(0.0, 1.0))
 def test_random_star_polygons(radii, phase):
     n = len(radii)
@@ -221,7 +223,7 @@ def test_random_star_polygons(radii, phase):
     assert len(m.quality().unexplained) == 0
 
 
-@settings(max_examples=14, deadline=None)
+@settings(max_examples=examples(14), deadline=None)
 @given(st.lists(st.floats(0.3, 1.0), min_size=5, max_size=14), st.floats(0.0, 1.0),
        st.sampled_from([dict(steiner="optimal"), dict(steiner="optimal", min_angle=30),
                         dict(min_angle=34, offcenter_angle=42, smooth=6),
@@ -239,6 +241,74 @@ def test_random_star_polygons_with_the_steiner_options(radii, phase, kw):
     m = cl.mesh(g, max_area=0.01, **kw)
     assert math.isclose(_areas(m).sum(), g.area, rel_tol=1e-9)
     assert len(m.quality().unexplained) == 0 and m.verify().ok
+
+
+@st.composite
+def plates(draw):
+    """A plate with curved holes and several regions: a W x 1 box, k circles along its middle
+    (each a hole, or an inner region sharing its circle with the plate), and maybe a curved top
+    side (an arc bulging up)."""
+    w = draw(st.floats(1.0, 3.0))
+    k = draw(st.integers(1, 3))
+    holes, inner = [], []
+    for i in range(k):
+        cx = (i + 0.5) * w / k
+        r = draw(st.floats(0.06, min(0.3, 0.5 * w / k - 0.05)))
+        cy = draw(st.floats(0.3 + r * 0.3, 0.7 - r * 0.3))
+        circle = [CircleArc((cx, cy), r, 0.0, 2 * math.pi)]
+        holes.append(circle)
+        if draw(st.booleans()):
+            inner.append([circle])
+    bulge = draw(st.sampled_from([0.0, 0.0, 0.2, 0.6]))
+    if bulge:
+        # the arc through (0, 1), (w / 2, 1 + bulge), (w, 1)
+        rr = (0.25 * w * w + bulge * bulge) / (2 * bulge)
+        c = (0.5 * w, 1 + bulge - rr)
+        a0 = math.atan2(1 - c[1], w - c[0])
+        top = [CircleArc(c, rr, a0, math.pi - a0)]  # from (w, 1) to (0, 1)
+    else:
+        top = [Line((w, 1), (0, 1))]
+    outer = [Line((0, 0), (w, 0)), Line((w, 0), (w, 1))] + top + [Line((0, 1), (0, 0))]
+    faces = [[outer] + holes] + inner
+    kw = draw(st.sampled_from([dict(preset="proven"), dict(preset="quality"),
+                               dict(preset="proven", ball_arcs=True),
+                               dict(preset="proven", coarsen=1)]))
+    return PRCC.from_faces(faces), kw
+
+
+@settings(max_examples=examples(6), deadline=None)
+@given(plates())
+def test_random_plates_with_curved_holes_and_regions(case):
+    """Curves, holes and several regions (not only star polygons): each region's triangles
+    cover exactly its area, kappa holds outside the balls, and the mesh verifies."""
+    prcc, kw = case
+    kw = dict(kw)
+    opts = Options.preset(kw.pop("preset"), max_area=0.02, **kw)
+    m = refine(prcc, opts)
+    assert m.verify().ok and len(m.quality().unexplained) == 0
+    a = _areas(m)
+    assert (a > 0).all()
+    # each region's triangles: its exact area, less the circular segment between each mesh
+    # edge on an arc and the arc where the region is on the centre's side, plus it where not
+    from cad_cornerlop.curves.measure import region_measures
+
+    q = m.prcc
+    want, _ = region_measures(q.curves, q.left, q.right, len(q.region_names))
+    for (i, j), c in zip(m.edges[:, :2], m.edge_curve):
+        crv = q.curves[c]
+        if not isinstance(crv, CircleArc):
+            continue
+        (x0, y0), (x1, y1), (cx, cy) = m.points[i], m.points[j], crv.center
+        theta = 2 * math.asin(min(1.0, math.hypot(x1 - x0, y1 - y0) / (2 * crv.radius)))
+        seg = 0.5 * crv.radius ** 2 * (theta - math.sin(theta))
+        centre_left = (x1 - x0) * (cy - y0) - (y1 - y0) * (cx - x0) > 0
+        lose, gain = (q.left[c], q.right[c]) if centre_left else (q.right[c], q.left[c])
+        if lose >= 0:
+            want[lose] -= seg
+        if gain >= 0:
+            want[gain] += seg
+    got = np.bincount(m.regions, weights=a, minlength=len(want))
+    assert np.allclose(got, want, rtol=1e-9, atol=0), (got, want)
 
 
 def test_mesh_of_the_same_input_is_deterministic():
