@@ -40,6 +40,7 @@ def py_disk(a, b):
     return cl.PRCC.from_faces([[[py_ellipse(a, b)]]])
 
 
+@pytest.mark.slow
 def test_two_threads_with_python_curves_give_the_one_thread_meshes():
     """Before the binding was per thread, the two runs replaced each other's curves: an
     IndexError in one and a RefinementError (split point off the curve) in the other."""
@@ -148,6 +149,7 @@ def _check_mixed(out, srcs, kw):
     assert out[0].plane is not None
 
 
+@pytest.mark.slow
 def test_process_pool_matches_serial_and_survives_bad_items():
     srcs = _mixed_batch()
     out = list(cl.mesh_many(srcs, executor=None, jobs=2, max_area=0.05))
@@ -186,6 +188,7 @@ def dask_client():
         yield client
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_matches_serial(dask_client):
     srcs = _mixed_batch()
     out = list(cl.mesh_many(srcs, executor=dask_client, max_area=0.05))
@@ -194,6 +197,7 @@ def test_dask_local_cluster_matches_serial(dask_client):
     assert len(pids) == 2 and os.getpid() not in pids.values()  # two other processes
 
 
+@pytest.mark.slow
 def test_cli_batch_writes_one_file_per_input(tmp_path, capsys):
     from cad_cornerlop.cli import main
 
@@ -241,6 +245,7 @@ def test_cli_batch_refuses_a_clash_and_a_file_output(tmp_path, capsys):
     assert rc == 1 and "give a folder" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_airfoil_sweep_example(tmp_path):
     """A slice of the sweep on two worker processes: the CSV agrees with the meshes read back
     from the files, and each mesh covers the box minus the airfoil of the NACA formula."""
@@ -300,6 +305,7 @@ def test_cli_batch_on_the_dask_scheduler(dask_client, tmp_path, capsys):
         np.testing.assert_array_equal(cl.read(tmp_path / "out" / f"{path.stem}.msh").points[:, :2], m.points)
 
 
+@pytest.mark.slow
 def test_progress_bar_on_request(capsys):
     srcs = [shapely.box(0, 0, 1, 1), shapely.Point(0, 0)]
     list(cl.mesh_many(srcs, executor="serial", progress=True))

@@ -47,6 +47,7 @@ def test_from_frames_is_from_frame():
         CircleArc.from_frames(c[:3], u[:3], u[:3] + v[:3], t0[:3], t1[:3])
 
 
+@pytest.mark.slow
 def test_end_angles_and_polylines_are_per_curve():
     c, u, v, t0, t1 = _random_conics(1000)
     curves = []

@@ -45,6 +45,7 @@ def test_corpus_size():
 
 
 @pytest.mark.parametrize("name", [c.name for c in cad_corpus.CASES if c.expect == "mesh"])
+@pytest.mark.slow
 def test_meshes_like_occ(name):
     m, faces = mesh_case(CASES[name])
     check_mesh(faces, m, plane=XY)

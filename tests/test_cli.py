@@ -155,6 +155,7 @@ def test_mesh_poly_min_angle_size_and_vtu(poly_file, tmp_path, capsys):
     assert check_summary(stdout, m) == 0
 
 
+@pytest.mark.slow
 def test_mesh_step_face_msh22_binary(step_files, tmp_path, capsys):
     d, area = step_files
     out, pic = tmp_path / "face.msh", tmp_path / "face.png"
@@ -217,6 +218,7 @@ def test_info_lists_the_faces_as_occ_has_them(step_files, capsys):
     assert curved[0][1] == pytest.approx(math.pi * 0.4 * 0.2, rel=1e-7)  # the hole's wall
 
 
+@pytest.mark.slow
 def test_info_face_selector_picks_the_face_cadquery_picks(step_files, capsys):
     d, _ = step_files
     for sel, normal, area in ((">Z", (0, 0, 1), 2 - math.pi * 0.04), ("<Z", (0, 0, -1), 2.0),
@@ -228,6 +230,7 @@ def test_info_face_selector_picks_the_face_cadquery_picks(step_files, capsys):
         assert rows[0][1] == pytest.approx(area, rel=1e-7), sel
 
 
+@pytest.mark.slow
 def test_mesh_face_by_selector_and_largest(step_files, tmp_path, capsys):
     d, _ = step_files
     areas = {}
@@ -287,6 +290,7 @@ def test_mesh_default_output_name(poly_file, tmp_path, capsys, monkeypatch):
 # demo and bench
 
 
+@pytest.mark.slow
 def test_demo_writes_mesh_and_picture(tmp_path, capsys):
     rc, stdout, err = run(["demo", "-o", tmp_path], capsys)
     assert rc == 0 and err == ""
@@ -302,6 +306,7 @@ def test_demo_writes_mesh_and_picture(tmp_path, capsys):
     assert imread(png).ndim == 3
 
 
+@pytest.mark.slow
 def test_demo_into_current_folder(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     rc, stdout, _ = run(["demo", "--airfoil", "-q"], capsys)
@@ -393,6 +398,7 @@ def test_debug_shows_the_exception(tmp_path, capsys):
         main(["mesh", str(tmp_path / "missing.poly"), "--debug"])
 
 
+@pytest.mark.slow
 def test_subprocess_exit_status_and_stderr(tmp_path, poly_file):
     env = dict(os.environ, MPLBACKEND="Agg")
     bad = subprocess.run([sys.executable, "-m", "cad_cornerlop", "mesh", str(tmp_path / "nope.step")],

@@ -223,6 +223,7 @@ def ngsolve_file(mesh1, tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_ngsolve_names_normals_and_solve(mesh1, ngsolve_file):
     pytest.importorskip("ngsolve")  # a test dependency: pip install -e ".[test]"
     mesh = ngsolve_mesh(ngsolve_file)

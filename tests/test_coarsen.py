@@ -202,6 +202,7 @@ def test_with_smoothing_and_optimal_points():
 @settings(max_examples=examples(60), deadline=None)
 @given(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=8, max_size=40, unique=True),
        st.integers(0, 10**6))
+@pytest.mark.slow
 def test_ears_fill_a_removed_star_with_delaunay_triangles(pts, pick):
     """The star of an interior vertex of a Delaunay triangulation of lattice points (many
     cocircular quadruples), emptied: the ears tile it with k - 2 counter-clockwise triangles

@@ -78,6 +78,7 @@ def test_outputs_removes_partial_files(tmp_path):
 
 
 @pytest.mark.parametrize("delay", [0.2, 1.0, 3.0])
+@pytest.mark.slow
 def test_ctrl_c_at_any_moment(tmp_path, delay):
     """SIGINT while importing, compiling or meshing: one line, status 130, no output file.
 
@@ -144,6 +145,7 @@ def _python_references(roots):
     return names
 
 
+@pytest.mark.slow
 def test_kernels_without_python_wrapper_are_not_called_from_python():
     """A kernel compiled with no_cpython_wrapper (cheaper to compile) crashes if Python calls it:
     no Python code in the package, the tests or the examples may refer to one."""

@@ -385,6 +385,7 @@ KINK_FACES = {
 
 
 @pytest.mark.parametrize("name", list(KINK_FACES))
+@pytest.mark.slow
 def test_kinked_spline_face_lops_an_acute_kink(name):
     """The face of a spline with a kink meshes at the defaults and finer; the kink is lopped
     exactly when OCC's one-sided tangents there make an acute angle."""

@@ -161,6 +161,7 @@ def test_points_and_tangents_match_occ(seed):
             assert np.abs(d - dq).max() <= 1e-11 * (np.abs(dq).max() + scale), (ours, t)
 
 
+@pytest.mark.slow
 def test_vectorised_shapes_and_bitwise_agreement_with_kernel():
     rng = np.random.default_rng(3)
     curves = [c for c, _, _ in pairs(rng)]
@@ -337,6 +338,7 @@ def sampled_tv(g, tmap, ta, tb, n=4001):
 
 
 @pytest.mark.parametrize("seed", [10])
+@pytest.mark.slow
 def test_total_variation_bounds_dense_integration(seed):
     rng = np.random.default_rng(seed)
     for ours, g, tmap in pairs(rng):
@@ -408,6 +410,7 @@ def test_cut_an_ulp_from_a_knot(code, n):
 
 # --------------------------------------------------------------------------- presplit
 @pytest.mark.parametrize("tau", [math.pi / 3, 0.25])
+@pytest.mark.slow
 def test_presplit_pieces_within_tau(tau):
     rng = np.random.default_rng(11)
     for ours, g, tmap in pairs(rng):
@@ -509,6 +512,7 @@ def _split_loop(kind, data, o, ta, tb, reps):
     return acc
 
 
+@pytest.mark.slow
 def test_split_cost_in_numba_loop():
     rng = np.random.default_rng(13)
     nurbs, _ = random_bspline(rng, 30, 3, True)

@@ -154,6 +154,7 @@ def tri_set(tris):
 
 
 @pytest.mark.parametrize("n, seed", [(3, 0), (4, 1), (10, 2), (100, 3), (3000, 4), (20000, 5)])
+@pytest.mark.slow
 def test_random_points_equal_triangle(n, seed):
     pts = np.random.default_rng(seed).random((n, 2))
     tris = delaunay(pts)
@@ -161,6 +162,7 @@ def test_random_points_equal_triangle(n, seed):
     assert tri_set(tris) == tri_set(triangle.delaunay(pts))
 
 
+@pytest.mark.slow
 def test_gaussian_clusters_equal_triangle():
     rng = np.random.default_rng(7)
     centres = rng.random((5, 2)) * 100
@@ -182,6 +184,7 @@ def test_input_order_does_not_matter():
 
 
 @pytest.mark.parametrize("m, scale", [(2, 1.0), (3, 1.0), (7, 0.1), (40, 1.0), (120, 0.1)])
+@pytest.mark.slow
 def test_grid(m, scale):
     g = np.arange(m) * scale
     pts = np.array([(x, y) for x in g for y in g])
@@ -348,6 +351,7 @@ def test_bad_input(bad, words):
 # ----------------------------------------------------------------- engine state and primitives
 
 
+@pytest.mark.slow
 def test_build_state_is_consistent():
     pts = np.random.default_rng(15).random((500, 2))
     pts = np.concatenate([pts, pts[:50]])
@@ -404,6 +408,7 @@ def _insert_incrementally(pts, first3, rest, cap_t=8, cap_cav=4):
     return real, nt, dups
 
 
+@pytest.mark.slow
 def test_primitives_random_order_equal_triangle():
     pts = np.random.default_rng(16).random((400, 2))
     real, nt, dups = _insert_incrementally(pts, (0, 1, 2), range(3, 400))
@@ -437,6 +442,7 @@ def test_primitives_collinear_start_then_outside():
     check_triangulation(pts, real)
 
 
+@pytest.mark.slow
 def test_locate_contains_point():
     pts = np.random.default_rng(18).random((300, 2))
     tri, nbr, vtri, nt, _ = build(pts)
@@ -473,6 +479,7 @@ def test_cavity_too_small_and_fill_refuses():
     np.testing.assert_array_equal(tri, before)
 
 
+@pytest.mark.slow
 def test_edge_index_and_growth():
     tri = np.array([[4, 7, 9]], dtype=np.int64)
     assert ins.edge_index(tri, 0, 7, 9) == 0 and ins.edge_index(tri, 0, 4, 9) == 1
@@ -516,6 +523,7 @@ def test_cavity_of_a_point_on_an_edge_holds_both_triangles():
     assert any((tri[c] == -1).any() for c in cav[:k])
 
 
+@pytest.mark.slow
 def test_insert_flip_primitive():
     pts = np.random.default_rng(23).random((200, 2))
     tri = np.full((2 * 200 + 4, 3), -1, dtype=np.int64)

@@ -60,6 +60,7 @@ def check_png(path):
     assert imread(path).shape[0] > 100
 
 
+@pytest.mark.slow
 def test_airfoil(tmp_path):
     ex = load("airfoil")
     r = ex.main(out=tmp_path)
@@ -93,6 +94,7 @@ def test_airfoil(tmp_path):
     assert 0 < extra < 0.35 * holes
 
 
+@pytest.mark.slow
 def test_tangent_curves(tmp_path):
     ex = load("tangent_curves")
     r = ex.main(out=tmp_path)
@@ -115,6 +117,7 @@ def test_tangent_curves(tmp_path):
         assert len(m.region_names) >= 5
 
 
+@pytest.mark.slow
 def test_build123d_sketch(tmp_path):
     import build123d  # noqa: F401
     import gmsh
@@ -147,6 +150,7 @@ def test_build123d_sketch(tmp_path):
         gmsh.finalize()
 
 
+@pytest.mark.slow
 def test_triangle_poly(tmp_path):
     import triangle
     ex = load("triangle_poly")

@@ -44,6 +44,7 @@ def disk_run(disk_example, tmp_path_factory):
     return disk_example.main(out=tmp_path_factory.mktemp("disk"), plot=True)
 
 
+@pytest.mark.slow
 def test_disk_p1_rate_two(disk_run):
     err, h = np.array(disk_run["l2_error"]), np.array(disk_run["h"])
     assert np.all(np.diff(err) < 0)
@@ -125,6 +126,7 @@ def plate_run(plate_example, tmp_path_factory):
 
 
 @pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.slow
 def test_plate_manufactured_solution_exact(plate_run, order):
     res = plate_run[f"P{order}"]
     assert res["l2_error"] < 1e-10 * res["l2_norm"], res
@@ -236,6 +238,7 @@ def kirsch_run(tmp_path_factory):
     return _example("kirsch_plate").main(out=tmp_path_factory.mktemp("kirsch"))
 
 
+@pytest.mark.slow
 def test_kirsch_stress_concentration_three(kirsch_run):
     """P2 plane-strain elasticity on the CadQuery quarter plate, exact Kirsch traction outside:
     the stress converges to Kirsch's field and sigma_xx at the top of the hole to 3 s0."""

@@ -50,6 +50,7 @@ def test_good_files_read_back_with_occs_area(good):
         assert _read_child._counts(shape)["edges"] == 5
 
 
+@pytest.mark.slow
 def test_spawned_child_reads_the_same(good, monkeypatch):
     """The fresh-interpreter child (for platforms without fork) reads the module by path."""
     monkeypatch.setattr(files, "START", "spawn")
@@ -78,6 +79,7 @@ def test_step_entity_with_broken_reference_is_refused_before_the_transfer_crashe
         read_cad_file(bad)
 
 
+@pytest.mark.slow
 def test_brep_reader_that_spins_is_killed(good, tmp_path):
     # an edge's curve record '1  13 0 0 6.28...' with its location replaced by '-': OCC's BREP
     # reader never returns (issue 13: no answer in 45 s)
@@ -123,6 +125,7 @@ def test_edges_occs_checker_calls_invalid_are_refused(good, tmp_path):
 
 
 @pytest.mark.parametrize("how", ["segfault", "hang", "exit"])
+@pytest.mark.slow
 def test_a_dying_child_is_a_cad_error(good, monkeypatch, how):
     """The mapping of each way a child can end, with a real signal, a real hang, a real exit."""
     def die(*args):
@@ -240,6 +243,7 @@ def fuzz(path, n, seed, folder, timeout=10.0):
 
 
 @pytest.mark.parametrize("kind", ["step", "brep"])
+@pytest.mark.slow
 def test_one_byte_mutations_are_read_or_refused(good, tmp_path, kind):
     seen = fuzz(good[kind], 8, seed=13, folder=tmp_path)
     assert seen["read"] + seen["refused"] == 8

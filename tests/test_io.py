@@ -440,6 +440,7 @@ def random_meshes(draw):
 
 @settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(m=random_meshes(), variant=st.sampled_from(VARIANTS), metadata=st.booleans())
+@pytest.mark.slow
 def test_random_msh_round_trip(tmp_path, m, variant, metadata):
     from cad_cornerlop.io.groups import physical_groups
 
@@ -749,6 +750,7 @@ def test_second_order_pyvista(mesh2):
     assert boundary_to_pyvista(mesh2).n_lines == len(mesh2.edges)
 
 
+@pytest.mark.slow
 def test_second_order_plot(mesh2, tmp_path):
     mesh2.plot(screenshot=tmp_path / "m.png", histogram=False)
     assert (tmp_path / "m.png").stat().st_size > 1000

@@ -225,6 +225,7 @@ def test_repr_is_one_line():
 # the CAD plugin
 
 
+@pytest.mark.slow
 def test_the_plugin_gives_sketches_a_mesh_method(tmp_path):
     cq = pytest.importorskip("cadquery")
     bd = pytest.importorskip("build123d")
@@ -257,6 +258,7 @@ def test_a_null_build123d_shape_is_a_cad_error():
         cl.mesh(bd.Face(bd.Rectangle(2, 1)))
 
 
+@pytest.mark.slow
 def test_nothing_is_patched_unless_the_plugin_is_imported():
     pytest.importorskip("cadquery")
     code = ("import cadquery as cq, cad_cornerlop as cl, cad_cornerlop.api, cad_cornerlop.cad; "

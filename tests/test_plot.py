@@ -25,6 +25,7 @@ def png_size(path):
     return struct.unpack(">II", data[16:24])
 
 
+@pytest.mark.slow
 def test_plot_writes_a_png(mesh, tmp_path):
     path = tmp_path / "mesh.png"
     fig = mesh.plot(screenshot=path)
@@ -86,6 +87,7 @@ def test_plot_into_given_axes(mesh):
     assert out is fig and len(hax.patches) > 0 and len(ax.collections) >= 2
 
 
+@pytest.mark.slow
 def test_unwritable_screenshot(mesh, tmp_path):
     with pytest.raises(FormatError, match="cannot write"):
         mesh.plot(screenshot=tmp_path / "missing" / "m.png")

@@ -274,6 +274,7 @@ seg = st.tuples(st.tuples(coord, coord), st.tuples(coord, coord)).filter(lambda 
 
 @settings(max_examples=examples(150), deadline=None)
 @given(seg, seg)
+@pytest.mark.slow
 def test_two_segments_valid_iff_exactly_disjoint_or_sharing_an_end(s1, s2):
     shared = {s1[0], s1[1]} & {s2[0], s2[1]}
     if len(shared) == 2:
@@ -296,6 +297,7 @@ def test_two_segments_valid_iff_exactly_disjoint_or_sharing_an_end(s1, s2):
 
 @settings(max_examples=examples(25), deadline=None)
 @given(st.lists(st.floats(0.3, 1.0), min_size=3, max_size=12), st.floats(0, 2 * math.pi))
+@pytest.mark.slow
 def test_star_polygons_regions_match_shapely(radii, phase):
     n = len(radii)
     xy = [(r * math.cos(phase + 2 * math.pi * k / n), r * math.sin(phase + 2 * math.pi * k / n))
@@ -307,6 +309,7 @@ def test_star_polygons_regions_match_shapely(radii, phase):
     assert np.array_equal(c.right, region_by_polygons(rp, [geom]))
 
 
+@pytest.mark.slow
 def test_validation_speed_10k_segments():
     n = 71
     segs = [Line((i, j), (i, j + 1)) for i in range(n + 1) for j in range(n)]

@@ -318,6 +318,7 @@ pts = st.one_of(points, small)
 
 @settings(max_examples=examples(400), deadline=None)
 @given(pts, pts, pts)
+@pytest.mark.slow
 def test_orient_matches_fraction_and_antisymmetry(a, b, c):
     s = sign(orient2d(*a, *b, *c))
     assert s == orient_ref(*a, *b, *c)
@@ -327,6 +328,7 @@ def test_orient_matches_fraction_and_antisymmetry(a, b, c):
 
 @settings(max_examples=examples(300), deadline=None)
 @given(pts, pts, pts, pts)
+@pytest.mark.slow
 def test_incircle_matches_fraction_and_symmetries(a, b, c, d):
     s = sign(incircle(*a, *b, *c, *d))
     assert s == incircle_ref(*a, *b, *c, *d)
@@ -337,6 +339,7 @@ def test_incircle_matches_fraction_and_symmetries(a, b, c, d):
 
 @settings(max_examples=examples(300), deadline=None)
 @given(pts, pts, pts)
+@pytest.mark.slow
 def test_indiametral_matches_fraction_and_symmetry(a, b, p):
     s = sign(indiametral(*a, *b, *p))
     assert s == indiametral_ref(*a, *b, *p)
@@ -353,6 +356,7 @@ window_coord = st.one_of(
 
 @settings(max_examples=examples(200), deadline=None)
 @given(st.lists(window_coord, min_size=8, max_size=8))
+@pytest.mark.slow
 def test_expansion_stage(c):
     assert sign(P._orient2d_expansion(*c[:6])) == orient_ref(*c[:6])
     assert sign(P._indiametral_expansion(*c[:6])) == indiametral_ref(*c[:6])
@@ -361,6 +365,7 @@ def test_expansion_stage(c):
 
 @settings(max_examples=examples(200), deadline=None)
 @given(st.lists(coord, min_size=8, max_size=8))
+@pytest.mark.slow
 def test_fixed_point_stage(c):
     c6 = np.array(c[:6])
     assert P._bigint_sign(c6, P._ORIENT_MONOMIALS, P._ORIENT_SIGNS) == orient_ref(*c[:6])
@@ -370,6 +375,7 @@ def test_fixed_point_stage(c):
 
 @settings(max_examples=examples(200), deadline=None)
 @given(st.lists(coord, min_size=8, max_size=8))
+@pytest.mark.slow
 def test_exact_dispatch(c):
     """The exact entry points (rescaled expansions or fixed point) on arbitrary finite input."""
     assert sign(P._orient2d_exact(*c[:6])) == orient_ref(*c[:6])

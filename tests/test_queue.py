@@ -1,6 +1,7 @@
 """The bad-triangle queue of the refinement kernel: buckets of entries checked when popped."""
 
 import numpy as np
+import pytest
 
 from cad_cornerlop.refine import _state as S
 from cad_cornerlop.refine._triangles import queue_pop, queue_push
@@ -23,6 +24,7 @@ def _drain(q):
     return out
 
 
+@pytest.mark.slow
 def test_lowest_bucket_first_newest_first_within_a_bucket():
     q = _queue(10, 32)
     for t, b in ((1, 5), (2, 3), (3, 5), (4, 3), (5, 9)):

@@ -677,6 +677,7 @@ def test_bad_steiner_options_are_refused():
             cl.mesh(shapely.box(0, 0, 1, 1), **kw)
 
 
+@pytest.mark.slow
 def test_arrays_grow_one_kind_at_a_time():
     """grow() doubles only the nearly full capacities (vertices, triangles or subcurves); the
     subcurve arrays start from the boundary estimate, so a fine max_edge on one curve makes
@@ -711,6 +712,7 @@ def test_arrays_grow_one_kind_at_a_time():
 @pytest.mark.parametrize("name, kw", [("la", dict(min_angle=30, steiner="optimal")),
                                       ("la", dict(min_angle=30)), ("A", dict(min_angle=30)),
                                       ("face", dict(smooth=4, max_area=0.05))])
+@pytest.mark.slow
 def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
     """The final rounds re-queue only the triangles rule 13 skipped (in a ball, or no room in
     floating point) and, after smoothing, the rewritten ones; the mesh must be the one that
