@@ -51,13 +51,27 @@ def sin2_min_angle(ax, ay, bx, by, cx, cy):
     return cross * cross / (la * lb)
 
 
+#: sqrt(3) / 4: the area of the equilateral triangle of unit side (a size h allows
+#: ``SQRT3_4 * h * h``).
+SQRT3_4 = math.sqrt(3.0) / 4.0
+
+#: Ungor's off-centre constant: ``OFFCENTER_FACTOR * cot(kappa / 2)`` times the shortest edge is
+#: the off-centre's distance from that edge's midpoint (:func:`steiner_point`), which builds the
+#: new triangle on the shortest edge just better than kappa (0.5 would build it exactly at kappa).
+OFFCENTER_FACTOR = 0.475
+
+#: d_0(p) = BALL_PER_LFS0 * lfs_0(p) = (sqrt 2 - 1) lfs_0(p): the initial radius of the ball at
+#: an acute corner (Algorithm 1, steps 3-4).
+BALL_PER_LFS0 = math.sqrt(2.0) - 1.0
+
+
 @njit(cache=True)
 def steiner_point(ax, ay, bx, by, cx, cy, offconst):
     """The point SPLITTRI inserts for triangle abc: circumcentre, or Ungor's off-centre.
 
     The off-centre lies on the segment from the midpoint m of the shortest edge to the
     circumcentre, at distance ``offconst * |shortest edge|`` from m when that is nearer than the
-    circumcentre (offconst = 0.475 cot(kappa / 2) makes the new triangle on the shortest edge
+    circumcentre (offconst = OFFCENTER_FACTOR cot(kappa / 2) makes the new triangle on the shortest edge
     just better than kappa). ``offconst <= 0`` gives the circumcentre. Returns (x, y, is_off).
     """
     ox, oy = circumcenter(ax, ay, bx, by, cx, cy)

@@ -17,9 +17,8 @@ from contextlib import contextmanager
 
 from numba import njit, objmode
 
+from ..curves._eval import PYTHON as PYTHON_KIND  # kind 4; _smooth and _odt import it from here
 from ..curves._eval import curve_point, param_at_distance, split_angle, split_bisector
-
-PYTHON_KIND = 4
 
 #: ``_bound.curves``: this thread's PRCC curves, indexed like the packed arrays (see
 #: :func:`python_curves`).

@@ -38,7 +38,7 @@ from numba import njit
 from ..engine._insert import cavity, fill_cavity, locate
 from ..engine._predicates import indiametral
 from . import _state as S
-from ._construct import bad_bucket
+from ._construct import BALL_PER_LFS0, bad_bucket
 from ._curves import distance_param, point, split_param
 from ._triangles import ENCROACH, grid_area, queue_push, tri_phase
 from ._topo import apex_across, find_edge, find_sub, inc_add, inc_remove, is_ghost, vindex
@@ -550,7 +550,7 @@ def lop_corners(st, acute, cap2, sbuf, work):
     the triangles rule 13 leaves alone inside 2 d(p) respect the size bound too; termination
     then rests on the size bound rather than on Lemma 4 near p.
     """
-    c0 = math.sqrt(2.0) - 1.0
+    c0 = BALL_PER_LFS0
     n_in = st.cnt[S.N_IN]
     lfs2 = np.empty(n_in)
     for p in range(n_in):  # lfs_0 from D(P), before any Steiner point exists

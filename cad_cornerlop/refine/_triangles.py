@@ -18,12 +18,21 @@ from numba import njit
 
 from ..engine._insert import cavity, fill_cavity, locate
 from . import _state as S
-from ._construct import bad_bucket, sin2_min_angle, steiner_point
+from ._construct import SQRT3_4, bad_bucket, sin2_min_angle, steiner_point
 from ._steiner import cavity_encroaches, optimal_point
 
 EMPTY = 0  # the bad-triangle queue is empty
 STOP = 1  # capacity, cap or budget: the caller decides
 ENCROACH = 2  # the Steiner point of triangle t encroaches subcurve s
+
+# What became of one bad triangle's Steiner point (tri_phase's ``res``), in the manner of CGAL's
+# Mesher_level_conflict_status: inserted; or left alone and listed for the driver's later
+# rounds (in a ball, or no room in floating point); or handed back because it encroaches.
+PENDING = -1  # not decided yet: try the (next) candidate point
+INSERTED = 0  # step 28: the point is in the mesh
+IN_BALL = 1  # rule 13: the circumcentre lies in a ball B(q): left alone, Lemma 6(2) explains it
+NO_ROOM = 2  # not finite, on a vertex, or no cavity / fill: no room in floating point
+ENCROACHES = 3  # step 25: encroaches subcurve ``enc``; tri_phase returns ENCROACH (step 26)
 
 
 @njit(cache=True, inline="always")
@@ -41,7 +50,7 @@ def grid_area(hgrid, hpar, x, y):
     w = fy - j
     h = ((1 - u) * (1 - w) * hgrid[j, i] + u * (1 - w) * hgrid[j, i + 1]
          + (1 - u) * w * hgrid[j + 1, i] + u * w * hgrid[j + 1, i + 1])
-    return 0.4330127018922193 * h * h  # sqrt(3) / 4
+    return SQRT3_4 * h * h
 
 
 @njit(cache=True, inline="always")
@@ -152,10 +161,11 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
         if not found:
             x, y, _ = steiner_point(ax, ay, bx, by, cx, cy, offc)
         ccx, ccy, _ = steiner_point(ax, ay, bx, by, cx, cy, 0.0)  # the circumcentre
-        res = -1  # 0 inserted, 1 in a ball, 3 no floating-point room, 10 + s encroaches s
-        while res == -1:
+        res = PENDING
+        enc = -1  # the subcurve encroached, when res is ENCROACHES
+        while res == PENDING:
             if not (math.isfinite(x) and math.isfinite(y)):
-                res = 3
+                res = NO_ROOM
                 break
             t0 = locate(xy, tri, nbr, x, y, t)
             dup = False
@@ -164,13 +174,13 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 if w >= 0 and xy[w, 0] == x and xy[w, 1] == y:
                     dup = True
             if dup:
-                res = 3
+                res = NO_ROOM
                 break
             cnt[S.STAMP] += 1
             stamp = cnt[S.STAMP]
             k = cavity(xy, tri, nbr, x, y, t0, mark, stamp, cav)
             if k <= 0:
-                res = 3
+                res = NO_ROOM
                 break
             # rule 13: a triangle whose circumcentre lies in a ball B(q) is left alone (Lemma
             # 6(2) explains it), and no point goes inside a ball. The balls tested are those
@@ -187,7 +197,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                         if (xy[p, 0] - ccx) ** 2 + (xy[p, 1] - ccy) ** 2 < bd2[p]:
                             cin = True
             if cin:
-                res = 1
+                res = IN_BALL
                 break
             if inball:  # the off-centre or optimal point is in a ball, the circumcentre not
                 x, y = ccx, ccy
@@ -195,7 +205,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
             # step 25: a subcurve on the cavity whose closed diametral disk holds the point
             enc = cavity_encroaches(xy, tri, nbr, vinc, inext, sa, sb, mark, stamp, cav, k, x, y)
             if enc >= 0:
-                res = 10 + enc
+                res = ENCROACHES
                 break
             # step 28: insert; the new triangles inherit t's region
             v = cnt[S.NV]
@@ -203,7 +213,7 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
             xy[v, 1] = y
             nt, knew = fill_cavity(xy, tri, nbr, vtri, v, cav, k, cnt[S.NT], mark, stamp, newt)
             if knew < 0:
-                res = 3
+                res = NO_ROOM
                 break
             cnt[S.NV] = v + 1
             cnt[S.NT] = nt
@@ -225,9 +235,9 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 if bk >= 0:
                     queue_push(qe, qn, qeb, qhead, tq, cnt, u, bk)
             cnt[S.N_CIRC] += 1
-            res = 0
-        if res == 1 or res == 3:
-            if res == 1:
+            res = INSERTED
+        if res == IN_BALL or res == NO_ROOM:
+            if res == IN_BALL:
                 cnt[S.N_SKIP_BALL] += 1
             else:
                 cnt[S.N_SKIP_OTHER] += 1
@@ -238,6 +248,6 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
                 cnt[S.N_SKIPPED] += 1
             else:
                 cnt[S.SKIP_LOST] = 1
-        elif res >= 10:
-            return ENCROACH, res - 10, t
+        elif res == ENCROACHES:
+            return ENCROACH, enc, t
     return EMPTY, -1, -1

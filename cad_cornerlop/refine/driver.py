@@ -20,10 +20,9 @@ from ..curves import ARC as _ARC, LINE as _LINE
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K
 from . import _state as S
+from ._construct import BALL_PER_LFS0, OFFCENTER_FACTOR, SQRT3_4
 from ._odt import odt_sweep
 from ._smooth import candidates, repair_all, smooth_sweep
-
-_SQRT3_4 = math.sqrt(3.0) / 4.0
 
 #: When True, every mesh is checked with :meth:`Mesh.verify` before it is returned (the test
 #: suite turns this on, so no mesh a test makes escapes the invariant checker).
@@ -72,7 +71,7 @@ def _bound_side(pk, opts: Options, regmax) -> np.ndarray:
     for side in (np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)):
         ok = (side >= 0) & (side < len(regmax))
         amin[ok] = np.minimum(amin[ok], regmax[side[ok]])
-    h = np.sqrt(amin / _SQRT3_4)
+    h = np.sqrt(amin / SQRT3_4)
     if opts.size is not None and len(h):
         p = np.asarray(pk.points, float)
         ends = np.asarray(pk.ends, np.int64)
@@ -253,7 +252,7 @@ def _with_arc_records(curves, acute, deg):
     arc0 = np.where(acute, n_real + np.cumsum(per) - per, -1).astype(np.int64)
     n_new = int(per.sum())
     rec = 6  # ARC: cx cy ux uy vx vy
-    kind = np.r_[kind, np.full(n_new, 1, np.int64)]  # curves._eval.ARC
+    kind = np.r_[kind, np.full(n_new, _ARC, np.int64)]
     off = np.r_[off[:-1], off[-1] + rec * np.arange(n_new + 1)]
     data = np.r_[data, np.zeros(rec * n_new)]
     left = np.r_[left, np.full(n_new, -1, np.int64)]
@@ -265,7 +264,7 @@ def _with_arc_records(curves, acute, deg):
 def initial_ball_radius(pts, corners) -> np.ndarray:
     """d_0(p) = (sqrt 2 - 1) lfs_0(p) at the input points ``corners`` (steps 3-4): lfs_0 the
     distance to the nearest other input point, as the kernel's ``lop_corners`` takes it."""
-    return (math.sqrt(2.0) - 1.0) * cKDTree(pts).query(pts[corners], 2)[0][:, 1]
+    return BALL_PER_LFS0 * cKDTree(pts).query(pts[corners], 2)[0][:, 1]
 
 
 def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
@@ -461,12 +460,12 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
     par[S.BETA] = opts.beta
     par[S.SPLIT_MODE] = 1.0 if opts.split == "angle" else 0.0
     aim = math.radians(opts.min_angle if opts.offcenter_angle is None else opts.offcenter_angle)
-    par[S.OFFCENTER] = 0.475 / math.tan(aim / 2.0) if (opts.steiner != "circumcenter" and kappa > 0) else 0.0
+    par[S.OFFCENTER] = OFFCENTER_FACTOR / math.tan(aim / 2.0) if (opts.steiner != "circumcenter" and kappa > 0) else 0.0
     # optimal points above 30 deg: not nearer the shortest edge than the off-centre (B < 1
     # there, and at 33 deg a corner's edges shrank geometrically until no point could be
     # placed); with circumcentres, the off-centre kappa would give
     if par[S.SIN_KAPPA] ** 2 > 0.25:
-        par[S.OPT_FLOOR] = par[S.OFFCENTER] or 0.475 / math.tan(kappa / 2.0)
+        par[S.OPT_FLOOR] = par[S.OFFCENTER] or OFFCENTER_FACTOR / math.tan(kappa / 2.0)
     par[S.STEINER] = 1.0 if opts.steiner == "optimal" else 0.0
     diag2 = float(((pts.max(0) - pts.min(0)) ** 2).sum())
     par[S.EXP0] = math.frexp(diag2)[1] - 120
@@ -626,7 +625,7 @@ def _apply_size(st, size, regmax) -> int:
         return 0
     cen = st.xy[tri[ids]].mean(axis=1)
     h = size_values(size, cen[:, 0], cen[:, 1])
-    st.tmax[ids] = np.minimum(st.tmax[ids], _SQRT3_4 * h * h)
+    st.tmax[ids] = np.minimum(st.tmax[ids], SQRT3_4 * h * h)
     return int(K.requeue_bad(st))
 
 
