@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .edgekeys import undirected_keys
 from .errors import InputError
 
 #: the Gauss-Legendre rule of the arc lengths (16 points: exact to rounding on the short,
@@ -150,7 +151,7 @@ def elevate(mesh, order=2):
     # one midpoint per undirected edge: the triangles' sides 0-1, 1-2, 2-0 and the curve edges
     sides = np.stack([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]], 1)  # (m, 3, 2)
     keys = np.concatenate([np.sort(sides, -1).reshape(-1, 2), np.sort(edges, 1)])
-    uniq, inv = np.unique(keys[:, 0] * n + keys[:, 1], return_inverse=True)
+    uniq, inv = np.unique(undirected_keys(keys[:, 0], keys[:, 1], n), return_inverse=True)
     a, b = uniq // n, uniq % n
     mid = 0.5 * (pts[a] + pts[b])
     tri_mid, edge_mid = inv[: 3 * len(tri)].reshape(-1, 3), inv[3 * len(tri):]

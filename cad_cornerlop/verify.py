@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .edgekeys import edge_keys, side_keys, triangles_on_sides, undirected_keys
 from .engine._predicates import incircle_many, indiametral_many, orient2d_many
 from .errors import CornerlopError
 from .measures import circumcircles, radius_edge, smallest_angle_below
@@ -132,7 +133,7 @@ def verify(mesh, *, raise_on_error=True) -> Report:
         rep.fail(f"{int((o <= 0).sum())} triangles are not counter-clockwise (first: {int(np.flatnonzero(o <= 0)[0])})")
     rep.checked["ccw"] = m
     # a triangulation: each directed edge once (no duplicated or overlapping triangle)
-    dk = np.concatenate([tri[:, i] * n + tri[:, (i + 1) % 3] for i in range(3)])
+    dk = side_keys(tri, n)
     u, cnt = np.unique(dk, return_counts=True)
     if (cnt > 1).any():
         rep.fail(f"{int((cnt > 1).sum())} directed edges belong to more than one triangle")
@@ -169,8 +170,8 @@ def verify(mesh, *, raise_on_error=True) -> Report:
 def _check_local_delaunay(tri, pts, rep):
     n = len(pts)
     m = len(tri)
-    fwd = np.concatenate([tri[:, (i + 1) % 3] * n + tri[:, (i + 2) % 3] for i in range(3)])
-    rev = np.concatenate([tri[:, (i + 2) % 3] * n + tri[:, (i + 1) % 3] for i in range(3)])
+    fwd = side_keys(tri, n, first=1)  # the side opposite vertex i first
+    rev = np.concatenate([edge_keys(tri[:, (i + 2) % 3], tri[:, (i + 1) % 3], n) for i in range(3)])
     owner = np.tile(np.arange(m), 3)
     apex = np.concatenate([tri[:, i] for i in range(3)])
     order = np.argsort(fwd)
@@ -192,11 +193,6 @@ def _finish(rep, raise_on_error):
     if raise_on_error and not rep.ok:
         raise VerificationError("mesh verification failed: " + "; ".join(rep.problems))
     return rep
-
-
-def _edge_keys(a, b, n):
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    return lo * n + hi
 
 
 def encroached_edges(pts, edges, tree=None):
@@ -221,8 +217,8 @@ def _check_curves(mesh, tree, rep):
     curves = mesh.prcc.curves
     scale = max(float(np.ptp(pts, axis=0).max()), 1e-300)
     # every curve edge is a triangle edge of the mesh (on a side that is inside the domain)
-    tk = np.concatenate([_edge_keys(tri[:, i], tri[:, (i + 1) % 3], n) for i in range(3)])
-    ek = _edge_keys(edges[:, 0], edges[:, 1], n)
+    tk = np.concatenate([undirected_keys(tri[:, i], tri[:, (i + 1) % 3], n) for i in range(3)])
+    ek = undirected_keys(edges[:, 0], edges[:, 1], n)
     left = np.asarray(mesh.prcc.left)[mesh.edge_curve]
     right = np.asarray(mesh.prcc.right)[mesh.edge_curve]
     need = (left >= 0) | (right >= 0)
@@ -333,28 +329,23 @@ def _check_regions(mesh, rep):
     if len(reg) and (reg.min() < 0 or reg.max() >= nreg):
         rep.fail("region ids out of range")
     # neighbours across non-curve edges share a region
-    k = np.concatenate([_edge_keys(tri[:, i], tri[:, (i + 1) % 3], n) for i in range(3)])
+    k = np.concatenate([undirected_keys(tri[:, i], tri[:, (i + 1) % 3], n) for i in range(3)])
     r = np.tile(reg, 3)
     order = np.argsort(k, kind="stable")
     ks, rs = k[order], r[order]
     same = ks[1:] == ks[:-1]
-    curve_keys = _edge_keys(mesh.edges[:, 0], mesh.edges[:, 1], n) if len(mesh.edges) else np.zeros(0, np.int64)
+    curve_keys = undirected_keys(mesh.edges[:, 0], mesh.edges[:, 1], n) if len(mesh.edges) else np.zeros(0, np.int64)
     inner = same & ~np.isin(ks[1:], curve_keys)
     bad = inner & (rs[1:] != rs[:-1])
     if bad.any():
         rep.fail(f"{int(bad.sum())} non-curve edges separate different regions")
     # the triangle on each side of a curve edge is in that side's region (-1: no triangle)
     if len(mesh.edges) and mesh.prcc is not None:
-        dk = np.concatenate([tri[:, i] * n + tri[:, (i + 1) % 3] for i in range(3)])
-        order_d = np.argsort(dk)
-        dks, drs = dk[order_d], np.tile(reg, 3)[order_d]
         for side, want in ((0, np.asarray(mesh.prcc.left)[mesh.edge_curve]),
                            (1, np.asarray(mesh.prcc.right)[mesh.edge_curve])):
             a, b = (mesh.edges[:, 0], mesh.edges[:, 1]) if side == 0 else (mesh.edges[:, 1], mesh.edges[:, 0])
-            key = a * n + b
-            pos = np.minimum(np.searchsorted(dks, key), len(dks) - 1)
-            found = dks[pos] == key
-            got = np.where(found, drs[pos], -1)
+            t = triangles_on_sides(tri, n, a, b)
+            got = np.where(t >= 0, reg[t], -1)
             wrong = got != want
             if wrong.any():
                 e = int(np.flatnonzero(wrong)[0])

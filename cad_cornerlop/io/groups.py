@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..edgekeys import triangles_on_sides
 from ..errors import InputError
 
 
@@ -260,14 +261,10 @@ def edge_sides(mesh):
     out = np.full((len(edges), 2), -1, np.int64)
     if not len(tri) or not len(edges):
         return out
-    key = np.concatenate([tri[:, i] * n + tri[:, (i + 1) % 3] for i in range(3)])
-    order = np.argsort(key)
-    key, owner = key[order], np.tile(np.arange(len(tri)), 3)[order]
     for side, (a, b) in enumerate(((edges[:, 0], edges[:, 1]), (edges[:, 1], edges[:, 0]))):
-        k = a * n + b
-        i = np.minimum(np.searchsorted(key, k), len(key) - 1)
-        hit = key[i] == k
-        out[hit, side] = reg[owner[i[hit]]]
+        t = triangles_on_sides(tri, n, a, b)
+        hit = t >= 0
+        out[hit, side] = reg[t[hit]]
     return out
 
 

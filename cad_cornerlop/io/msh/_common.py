@@ -8,6 +8,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ...edgekeys import triangles_on_sides
 from ...errors import FormatError
 from .. import groups as _groups
 
@@ -110,12 +111,10 @@ def layout(mesh) -> Layout:
     surf_bound = {r: {} for r in range(nreg)}
     if len(tri) and len(edges):
         t3 = tri[:, :3]
-        dk = t3[:, [1, 2, 0]].ravel() * n + t3[:, [2, 0, 1]].ravel()
-        key, owner = np.sort(dk), np.argsort(dk) // 3
-        for k, sign in ((edges[:, 0] * n + edges[:, 1], 1), (edges[:, 1] * n + edges[:, 0], -1)):
-            i = np.minimum(np.searchsorted(key, k), len(key) - 1)
-            for e in np.flatnonzero(key[i] == k):
-                votes = surf_bound[int(reg[owner[i[e]]])]
+        for (a, b), sign in (((edges[:, 0], edges[:, 1]), 1), ((edges[:, 1], edges[:, 0]), -1)):
+            t = triangles_on_sides(t3, n, a, b)
+            for e in np.flatnonzero(t >= 0):
+                votes = surf_bound[int(reg[t[e]])]
                 votes[int(src[e])] = votes.get(int(src[e]), 0) + sign
     return Layout(pts=pts, tri=tri, reg=reg, edges=edges, flipped=flipped, src=src, n=n, nreg=nreg,
                   order=order, groups=groups, phys=phys, sources=sources, node_dim=node_dim,
