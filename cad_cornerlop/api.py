@@ -11,30 +11,46 @@ from .errors import CADError, InputError
 from .options import Options, fallback_options, resolve
 
 
-def to_prcc(source):
+def to_prcc(source, *, faces=None, read_timeout=None):
     """The PRCC of ``source`` and, for CAD input, the CAD information (plane, edges, faces).
 
-    ``source`` may be a :class:`~cad_cornerlop.prcc.PRCC`, a shapely ``Polygon`` /
-    ``MultiPolygon``, the path of a Triangle ``.poly`` file, or a CadQuery / build123d / OCC
-    object (sketch, face, wire, workplane, compound).
+    The one dispatch from an input to its PRCC: :func:`mesh` (so :func:`~cad_cornerlop.mesh_many`'s
+    workers too) and the ``cornerlop`` command call it (``cli.load`` adds reading the file, with its
+    ``.py`` scripts, and its messages).
+
+    Parameters
+    ----------
+    source : PRCC, shapely geometry, path, or CAD object
+        A :class:`~cad_cornerlop.prcc.PRCC`, a shapely ``Polygon`` / ``MultiPolygon``, the path
+        of a Triangle ``.poly`` file or of a CAD file (STEP, BREP, DXF, SVG), or a CadQuery /
+        build123d / OCC object (sketch, face, wire, workplane, compound).
+    faces : list of str or int, optional
+        CAD input only: the faces to mesh (default all), indices, ``"largest"`` or CadQuery
+        selector strings (:func:`cad_cornerlop.cad.faces.choose_faces`).
+    read_timeout : float, optional
+        Seconds OCC may take to read a CAD file.
     """
     from .prcc import PRCC
 
-    if isinstance(source, PRCC):
-        return source, None
+    if isinstance(source, PRCC) or (type(source).__module__ or "").startswith("shapely"):
+        if faces:
+            raise InputError("faces applies to CAD input, not to a PRCC or shapely geometry")
+        return (source if isinstance(source, PRCC) else PRCC.from_shapely(source)), None
     if isinstance(source, (str, os.PathLike)):
         path = os.fspath(source)
         if path.lower().endswith(".poly"):
+            if faces:
+                raise InputError("faces applies to CAD input, not to a .poly file")
             return PRCC.from_poly(path), None
-        from .cad import from_cad, read_cad_file
+        from .cad import read_cad_file
 
-        return from_cad(read_cad_file(path))
-    mod = type(source).__module__ or ""
-    if mod.startswith("shapely"):
-        return PRCC.from_shapely(source), None
-    from .cad import from_cad
+        source = read_cad_file(path, timeout=read_timeout)
+    from .cad import _shapes, from_cad
+    from .cad import faces as cad_faces
 
     try:
+        if faces:
+            return from_cad(source, faces=cad_faces.choose_faces(_shapes(source), faces))
         return from_cad(source)
     except CADError:
         raise

@@ -252,25 +252,23 @@ def load(path, faces=None, read_timeout=None):
     ------
     InputError, CADError, GeometryError, FormatError
     """
-    from .errors import InputError
+    from .api import to_prcc
+    from .errors import CADError, InputError
 
     ext = _check_input(path)
     if ext == ".poly":
         if faces:
             raise InputError("--face applies to CAD input, not to a .poly file")
-        from .prcc import PRCC
-
-        return PRCC.from_poly(path), None
-    from .cad import _shapes, from_cad
-    from .cad import faces as cad_faces
-    from .errors import CADError
-
+        return to_prcc(path)
     obj = load_cad(path, read_timeout)
-    if faces:
-        return from_cad(obj, faces=cad_faces.choose_faces(_shapes(obj), faces))
     try:
-        return from_cad(obj)
+        return to_prcc(obj, faces=faces)
     except CADError as exc:
+        if faces:
+            raise
+        from .cad import _shapes
+        from .cad import faces as cad_faces
+
         rows = cad_faces.face_table(_shapes(obj))
         if _planes(rows) > 1:  # a 3D part: say which faces there are and how to choose
             raise CADError(_choose_a_face(rows)) from exc

@@ -611,3 +611,29 @@ def test_a_sketch_without_cadquerys_private_attributes_is_a_cad_error():
     Sketch.__module__ = "cadquery.sketch"
     with pytest.raises(cl.CADError, match="has no _selection / _faces / _edges"):
         adapter.to_shapes(Sketch())
+
+
+def test_to_prcc_takes_faces_for_cad_input_only(tmp_path):
+    """api.to_prcc is the one input -> PRCC dispatch (cli.load calls it): its faces choice on
+    a CAD object, a CAD file and, refused, on input without faces."""
+    import shapely
+
+    from cad_cornerlop.errors import InputError
+
+    sk = cq.Sketch().push([(-1.5, 0), (1.5, 0)]).rect(1.0, 1.0).reset()  # two separate faces
+    both, _ = cl.to_prcc(sk)
+    one, info = cl.to_prcc(sk, faces=["largest"])
+    assert len(both.region_names) == 2 and len(one.region_names) == 1
+    assert info is not None
+    path = tmp_path / "two.brep"
+    bottom = cq.Workplane().placeSketch(sk).extrude(1).faces("<Z").vals()
+    cq.Compound.makeCompound(bottom).exportBrep(str(path))
+    assert len(cl.to_prcc(str(path))[0].region_names) == 2
+    assert len(cl.to_prcc(str(path), faces=[0])[0].region_names) == 1
+    with pytest.raises(InputError, match="faces applies to CAD input"):
+        cl.to_prcc(shapely.box(0, 0, 1, 1), faces=[0])
+    poly = tmp_path / "sq.poly"
+    poly.write_text("4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 0\n1 1 2\n2 2 3\n3 3 4\n4 4 1\n0\n")
+    assert len(cl.to_prcc(str(poly))[0].region_names) == 1
+    with pytest.raises(InputError, match="faces applies to CAD input"):
+        cl.to_prcc(str(poly), faces=[0])
