@@ -186,6 +186,14 @@ def flip(tri, nbr, vtri, t, n, j):
               s                    s
 
     Both results keep ``v`` at index 2. Either triangle may be a ghost.
+
+    Two other kernels swap a diagonal in their own way, on purpose: ``refine/_smooth._repair``
+    (Lawson flips after a smoothing move) writes ``t = (a, b, d), u = (a, d, c)`` and pushes the
+    quad's sides by those slots, fused with its ``tmax`` / ``tmask`` updates; ``refine/_coarsen.
+    _fan_flip`` flips inside a removed point's fan, in local arrays where polygon edges are
+    ``-2 - i``. Calling this flip from either would change which slot holds which vertex, hence
+    the order of later walks, flips and queue pops, and so could change the meshes (not tried;
+    nor measured for speed).
     """
     x, y, v = tri[t, 0], tri[t, 1], tri[t, 2]
     s = tri[n, j]

@@ -573,7 +573,8 @@ def _fan_flip(xy, P, m, w, nt, ln):
                 if incircle(xy[a, 0], xy[a, 1], xy[x, 0], xy[x, 1], xy[y, 0], xy[y, 1],
                             xy[d, 0], xy[d, 1]) <= 0.0:
                     continue
-                # t = (a, x, y), o = (d, y, x)  ->  t = (a, x, d), o = (a, d, y)
+                # t = (a, x, y), o = (d, y, x)  ->  t = (a, x, d), o = (a, d, y): the diagonal swap
+                # of engine/_topology.flip, on the fan's local arrays (see flip's docstring)
                 n_ya = ln[t, (e + 1) % 3]  # across y - a
                 n_ax = ln[t, (e + 2) % 3]  # across a - x
                 n_xd = ln[o, (f + 1) % 3]  # across x - d (o is (d, y, x) from f)
