@@ -108,12 +108,12 @@ def _workloads():
          max_area=0.05).verify()
     # after that fallback the driver re-queues everything: requeue_all on an empty state of the
     # driver's types (numba.typeof equal to a real run's, checked when this was written)
-    from .refine import _kernel as K, _state as S
+    from .refine import _queues as Q, _state as S
 
     i8, f8 = np.int64, np.float64
     curves = (np.zeros(1, i8), np.zeros(1, i8), np.zeros(6, f8), np.zeros(1, i8), np.zeros(1, i8),
               np.zeros(1, f8))
-    K.requeue_all(S.allocate(3, 16, 40, 16, curves, np.full(1, np.inf), np.zeros(S.N_PAR), 100))
+    Q.requeue_all(S.allocate(3, 16, 40, 16, curves, np.full(1, np.inf), np.zeros(S.N_PAR), 100))
     # smoothing's fallback when a flip cascade outgrows its stack (rare): the driver's types
     from .engine.delaunay import build
     from .refine._smooth import repair_all

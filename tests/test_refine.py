@@ -719,7 +719,7 @@ def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
     re-queuing every bad triangle each round gives. (A gate on ball splits alone missed a
     skipped triangle that a later insertion had freed: la.poly at 30 deg, steiner='optimal',
     1163 points against 1164, a 27.7 deg triangle left.)"""
-    from cad_cornerlop.refine import _kernel as K, driver
+    from cad_cornerlop.refine import _kernel as K, _queues as Q, driver
 
     from cad_cornerlop.io.poly import from_triangle
 
@@ -731,7 +731,7 @@ def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
             if status != K.DONE:
                 break
             nv0 = int(st.cnt[driver.S.NV])
-            if K.requeue_bad(st) == 0:
+            if Q.requeue_bad(st) == 0:
                 break
             st, status = driver._run(st, margin, work, progress, est)
             if int(st.cnt[driver.S.NV]) == nv0:
@@ -739,7 +739,7 @@ def test_rounds_leave_nothing_a_full_requeue_would_split(name, kw, monkeypatch):
         return st, status
 
     monkeypatch.setattr(driver, "_rounds", full_rounds)
-    monkeypatch.setattr(K, "requeue_some", lambda st, ts: K.requeue_all(st))
+    monkeypatch.setattr(Q, "requeue_some", lambda st, ts: Q.requeue_all(st))
     full = refine(prcc, Options(**kw))
     assert fast.n_points == full.n_points
     np.testing.assert_array_equal(fast.points, full.points)

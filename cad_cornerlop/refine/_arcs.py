@@ -14,8 +14,10 @@ from numba import njit
 
 from ..engine._predicates import indiametral
 from . import _state as S
-from ._kernel import (GROW, STUCK, _d2, cavity_subcurves, insert_on_subcurve, nearest2,
-                      open_cavity, push_sub, split_ball, split_curve)
+from ._balls import nearest2, split_ball
+from ._kernel import GROW, STUCK
+from ._queues import push_sub
+from ._subcurves import _d2, cavity_subcurves, insert_on_subcurve, open_cavity, split_curve
 from ._topo import inc_add, inc_remove
 
 #: step() returns this when the step is done (else GROW or STUCK, as run does)

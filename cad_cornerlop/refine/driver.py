@@ -18,7 +18,7 @@ from ..errors import RefinementError
 from ..result import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
-from . import _curves, _kernel as K
+from . import _curves, _kernel as K, _queues as Q
 from . import _state as S
 from ._construct import BALL_PER_LFS0, OFFCENTER_FACTOR, SQRT3_4
 from ._odt import odt_sweep
@@ -161,11 +161,11 @@ def _rounds(st, status, opts, regmax, margin, work, progress, est, drops):
             break
         nv0 = int(st.cnt[S.NV])
         if opts.size is not None:
-            K.requeue_skipped(st)
+            Q.requeue_skipped(st)
             _apply_size(st, opts.size_function, regmax)
         elif int(st.cnt[S.QT_DROP]) > drops or st.cnt[S.SKIP_LOST]:
-            K.requeue_bad(st)
-        elif st.cnt[S.N_SKIPPED] == 0 or K.requeue_skipped(st) == 0:
+            Q.requeue_bad(st)
+        elif st.cnt[S.N_SKIPPED] == 0 or Q.requeue_skipped(st) == 0:
             break
         drops = int(st.cnt[S.QT_DROP])
         st, status = _run(st, margin, work, progress, est)
@@ -509,9 +509,9 @@ def refine(prcc, opts: Options | None = None, *, progress=None) -> Mesh:
             # bound broken by a flip) goes back through rules 11-13. Only the rewritten
             # triangles can have changed (touched; None: any of them).
             if touched is None:
-                K.requeue_all(st)
+                Q.requeue_all(st)
             else:
-                K.requeue_some(st, touched)
+                Q.requeue_some(st, touched)
             drops = int(st.cnt[S.QT_DROP])
             st, status = _run(st, margin, work, progress, est)
             return _rounds(st, status, opts, regmax, margin, work, progress, est, drops)
@@ -626,7 +626,7 @@ def _apply_size(st, size, regmax) -> int:
     cen = st.xy[tri[ids]].mean(axis=1)
     h = size_values(size, cen[:, 0], cen[:, 1])
     st.tmax[ids] = np.minimum(st.tmax[ids], SQRT3_4 * h * h)
-    return int(K.requeue_bad(st))
+    return int(Q.requeue_bad(st))
 
 
 def _to_mesh(st, pr, prcc, parent, acute, opts, completed) -> Mesh:
