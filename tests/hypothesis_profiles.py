@@ -3,7 +3,7 @@
 - ``cornerlop``: the same examples on every run (``derandomize=True``), the counts each test
   sets: CI's profile, quick and reproducible.
 - ``long``: fresh random examples on every run, ``LONG_FACTOR`` times as many, for a long
-  hunt on a spare machine: ``CORNERLOP_HYPOTHESIS=long pytest -q -k "random or hypothesis"``
+  hunt on a spare machine: ``CORNERLOP_HYPOTHESIS=long pytest -q`` (one file or ``-k`` for less)
   (a failure prints the ``@reproduce_failure`` blob to replay it).
 
 Tests write ``@settings(max_examples=examples(n))`` so that one variable scales them all.
