@@ -24,7 +24,9 @@ from OCP.gp import gp_Ax2, gp_Dir, gp_Pnt, gp_Vec  # noqa: E402
 from OCP.TColgp import TColgp_Array1OfPnt  # noqa: E402
 from OCP.TColStd import TColStd_Array1OfInteger, TColStd_Array1OfReal  # noqa: E402
 
-SETTINGS = settings(max_examples=25, deadline=None)
+from hypothesis_profiles import examples  # noqa: E402
+
+SETTINGS = settings(max_examples=examples(25), deadline=None)
 
 
 # --------------------------------------------------------------------------- OCC builders
@@ -159,6 +161,7 @@ def test_points_and_tangents_match_occ(seed):
             assert np.abs(d - dq).max() <= 1e-11 * (np.abs(dq).max() + scale), (ours, t)
 
 
+@pytest.mark.slow
 def test_vectorised_shapes_and_bitwise_agreement_with_kernel():
     rng = np.random.default_rng(3)
     curves = [c for c, _, _ in pairs(rng)]
@@ -335,6 +338,7 @@ def sampled_tv(g, tmap, ta, tb, n=4001):
 
 
 @pytest.mark.parametrize("seed", [10])
+@pytest.mark.slow
 def test_total_variation_bounds_dense_integration(seed):
     rng = np.random.default_rng(seed)
     for ours, g, tmap in pairs(rng):
@@ -406,6 +410,7 @@ def test_cut_an_ulp_from_a_knot(code, n):
 
 # --------------------------------------------------------------------------- presplit
 @pytest.mark.parametrize("tau", [math.pi / 3, 0.25])
+@pytest.mark.slow
 def test_presplit_pieces_within_tau(tau):
     rng = np.random.default_rng(11)
     for ours, g, tmap in pairs(rng):
@@ -507,6 +512,7 @@ def _split_loop(kind, data, o, ta, tb, reps):
     return acc
 
 
+@pytest.mark.slow
 def test_split_cost_in_numba_loop():
     rng = np.random.default_rng(13)
     nurbs, _ = random_bspline(rng, 30, 3, True)

@@ -17,7 +17,9 @@ from scipy.spatial import Delaunay
 from cad_cornerlop.errors import FormatError, InputError
 from cad_cornerlop.io import SUPPORTED, read, write
 from cad_cornerlop.io.msh import read_msh, write_msh
-from cad_cornerlop.mesh import Mesh
+from cad_cornerlop.result import Mesh
+
+from hypothesis_profiles import examples
 
 #: curve index -> CAD edge (source): bottom-left, bottom-right, right, top-right, top-left, left,
 #: the 4 sides of the hole (one CAD edge, a closed loop), the interface x = 1 between the regions
@@ -436,8 +438,9 @@ def random_meshes(draw):
                 curve_source=curve_source, region_names=[f"reg{i}" for i in range(nreg)], **groups)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(25), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(m=random_meshes(), variant=st.sampled_from(VARIANTS), metadata=st.booleans())
+@pytest.mark.slow
 def test_random_msh_round_trip(tmp_path, m, variant, metadata):
     from cad_cornerlop.io.groups import physical_groups
 
@@ -747,6 +750,7 @@ def test_second_order_pyvista(mesh2):
     assert boundary_to_pyvista(mesh2).n_lines == len(mesh2.edges)
 
 
+@pytest.mark.slow
 def test_second_order_plot(mesh2, tmp_path):
     mesh2.plot(screenshot=tmp_path / "m.png", histogram=False)
     assert (tmp_path / "m.png").stat().st_size > 1000
