@@ -60,8 +60,11 @@ TEST_ONLY = frozenset({
 def _import_kernel_modules():
     import importlib
 
-    for mod in ("engine.delaunay", "engine._predicates", "refine.driver", "refine._coarsen",
-                "refine._smooth", "curves", "verify", "prcc"):
+    # every module that defines kernels, the optional stages' too (refine._arcs is imported
+    # only when a step of Section 6 is due, refine._steiner only for steiner="optimal"): a
+    # kernel no workload reaches is then reported, whatever else the process imported
+    for mod in ("engine.delaunay", "engine._predicates", "refine.driver", "refine._arcs",
+                "refine._steiner", "refine._coarsen", "refine._smooth", "curves", "verify", "prcc"):
         importlib.import_module(f"cad_cornerlop.{mod}")
 
 
@@ -98,6 +101,11 @@ def _workloads():
                                Line((0, 0.4), (0, 0))]]])
     mesh(wedge, ball_arcs=True, smooth=1, coarsen=1, size=lambda x, y: 0.05 + 0.2 * x).verify()
     mesh(wedge, min_angle=30.0, split="angle", steiner="optimal").quality()
+    # a 5 degree corner: lopped, and its ball shrinks, so Section 6's step runs (the wedge
+    # above reaches no such step under the quality preset's curve sizes)
+    tip = (math.cos(math.radians(5.0)), math.sin(math.radians(5.0)))
+    mesh(PRCC.from_faces([[[Line((0, 0), (1, 0)), Line((1, 0), tip), Line(tip, (0, 0))]]]),
+         "proven", ball_arcs=True).verify()
     # NURBS with a graded size function
     mesh(demo.naca4(), size=demo.graded_size(0.05, 0.4, 0.5)).verify()
     # a curve evaluated in Python (an OCC edge, say): the kernels' objmode callbacks

@@ -50,7 +50,14 @@ def test_points_at_distance_is_the_per_curve_bisection():
     rho = np.array([0.5 * np.hypot(*(curves[k].point(h) - p)) for k, h, p in zip(c, hi, v)])
     got = R._points_at_distance(curves, c, lo, hi, v, rho)
     want = np.array([R._point_at_distance(curves[k], a, b, p, r) for k, a, b, p, r in zip(c, lo, hi, v, rho)])
-    assert np.array_equal(got, want)
+    arc = np.array([type(curves[k]) is CircleArc for k in c])
+    assert arc.any() and (~arc).any()
+    assert np.array_equal(got[~arc], want[~arc])  # the bisection, in bulk
+    # circular arcs in closed form: on the arc, at the distance, where the bisection ends
+    scale = np.abs(v).max(axis=1) + rho
+    assert np.allclose(got[arc], want[arc], rtol=0, atol=1e-12 * scale[arc].max())
+    for k, g in zip(c[arc], got[arc]):
+        assert abs(np.hypot(*(g - curves[k].center)) - curves[k].radius) <= 1e-12 * (curves[k].radius + np.abs(curves[k].center).max())
     assert np.allclose(np.hypot(*(got - v).T), rho, rtol=1e-9)
 
 
