@@ -39,6 +39,7 @@ from .errors import GeometryError
 _SEP = 1e-9  # relative separation below which curves near a common endpoint are said to meet
 _RING_MIN = 1e-5  # innermost ring radius, relative to the model size
 _NOISE_NEAR = 16 * np.finfo(np.float64).eps  # evaluation noise floor near a common endpoint
+_ROUNDING = 8 * np.finfo(np.float64).eps  # a curve point's rounding, relative to its coordinates
 
 
 def curve_xy(curve, t):
@@ -208,7 +209,11 @@ def segments(curves, ends, is_line, polys):
             here = slice(*np.searchsorted(which, [i, i + 1]))
             mid[here] = curve_xy(sub[i], tm[here])
         out.sag[nl:][rest] = 2.0 * _point_seg(mid, A[rest], B[rest])[0]
-        out.sag[nl:] += 1e-12 * np.hypot(B[:, 0] - A[:, 0], B[:, 1] - A[:, 1])
+        # and room for the rounding of the points themselves: far from the origin a small
+        # model's tol can be below their last bit, which the middle-point measure then picked
+        # up by accident (review: a point on a 4e-7 circle at 1e8 was accepted without it)
+        out.sag[nl:] += (1e-12 * np.hypot(B[:, 0] - A[:, 0], B[:, 1] - A[:, 1])
+                         + _ROUNDING * np.maximum(np.abs(A).max(axis=1), np.abs(B).max(axis=1)))
         out.cid[nl:] = np.repeat(cs, m)
         out.va[nl:] = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
         out.vb[nl:] = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
