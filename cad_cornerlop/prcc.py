@@ -14,7 +14,7 @@ from scipy.spatial import cKDTree
 
 from . import _prcc_regions as _reg
 from . import _prcc_validate as _val
-from .curves import CircleArc, Line, pack_curves
+from .curves import CircleArc, EllipseArc, Line, pack_curves
 from .curves.arc import fill_bboxes
 from .curves._many import pack, packable, points_at
 from .errors import GeometryError, InputError
@@ -351,9 +351,12 @@ class PRCC:
             d = self.points[self.ends[lines, 1]] - self.points[self.ends[lines, 0]]
             ang[lines, 0] = np.arctan2(d[:, 1], d[:, 0])
             ang[lines, 1] = np.arctan2(-d[:, 1], -d[:, 0])
-        curved = np.flatnonzero(~self._is_line)
-        if len(curved):
+        smooth = getattr(self, "_smooth_cut", None)  # set by presplit: never a corner
+        skip = np.zeros(len(self.curves), bool) if smooth is None else smooth[self.ends].all(axis=1)
+        curved = np.flatnonzero(~self._is_line & ~skip)
+        if len(curved):  # (a plate's 6,400 circles in 83,200 pieces: 12,800 of them here)
             ang[curved] = _end_angles(self.curves, curved)
+        ang[skip] = 0.0  # both ends at smooth cuts: their points are set to False below
         ang = ang.ravel()
         vert = self.ends.ravel()
         order = np.lexsort((ang, vert))
@@ -370,6 +373,8 @@ class PRCC:
         with np.errstate(invalid="ignore"):
             wa = np.minimum(wrap, 2 * np.pi - wrap) < lim
         out[v[first][multi & wa]] = True
+        if smooth is not None:
+            out[smooth] = False
         return out
 
     def lfs0(self):
@@ -408,6 +413,11 @@ class PRCC:
                    source=self.source[keep], source_names=self.source_names,
                    curve_max_length=self.curve_max_length[keep], tol=self.tol, validate=False)
         out.parent = keep  # (nc',) int64: the curve of self each piece came from
+        # (n',) bool: the cut points of circular and elliptic arcs, where two pieces of one
+        # conic meet at a straight angle (their tangents are one continuous derivative's)
+        out._smooth_cut = np.zeros(len(out.points), bool)
+        conic = np.array([type(c) in (CircleArc, EllipseArc) for c in self.curves], bool)
+        out._smooth_cut[n:] = np.repeat(conic, m)
         return out
 
     def packed(self):

@@ -418,3 +418,22 @@ def test_line_end_snapped_onto_an_arc_stays_on_the_arc():
         on_arc = m.edges[m.edge_curve == [k for k, cv in enumerate(c.curves) if isinstance(cv, CircleArc)][0]]
         r = np.hypot(*m.points[np.unique(on_arc)].T)
         assert np.abs(r - 1).max() < 1e-15
+
+
+def test_presplit_acute_corners_skip_only_conic_cuts():
+    """presplit marks the cut points of circles and ellipses (pieces of one conic meet there at
+    a straight angle), and acute_corners skips them: the same answer as measuring every end,
+    here with acute corners where arcs meet lines and a spline's kink at a knot."""
+    from cad_cornerlop import demo
+
+    tip = (math.cos(0.6), math.sin(0.6))  # a 34 degree sector: acute at the centre
+    wedge = PRCC.from_faces([[[Line((0, 0), (1, 0)), CircleArc((0, 0), 1.0, 0.0, 0.6), Line(tip, (0, 0))]],
+                             [[EllipseArc((3, 0), (1, 0), (0, 0.4), 0.0, 2 * math.pi)]]])
+    for prcc, conics in ((demo.plate_with_holes(), True), (wedge, True), (demo.naca4(), False)):
+        for tau in (0.5, 0.2):
+            pr = prcc.presplit(tau)
+            assert pr._smooth_cut[len(prcc.points):].any() == conics  # splines' cuts: measured
+            got = pr.acute_corners()
+            del pr._smooth_cut
+            assert np.array_equal(got, pr.acute_corners())
+    assert wedge.presplit(0.2).acute_corners().sum() == 1  # the sector's centre
