@@ -648,3 +648,21 @@ def test_to_prcc_takes_faces_for_cad_input_only(tmp_path):
     assert len(cl.to_prcc(str(poly))[0].region_names) == 1
     with pytest.raises(InputError, match="faces applies to CAD input"):
         cl.to_prcc(str(poly), faces=[0])
+
+
+def test_a_vertex_off_the_sketch_plane_is_refused():
+    """A face on the plane z = 0 whose wire has a vertex at z = 1e-3 (OCC makes it): each vertex
+    is measured against the plane (check_coplanar), and this one is named; a control 1e-12
+    off is within tolerance and meshes."""
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakePolygon
+    from OCP.gp import gp_Dir, gp_Pln
+
+    def face(z):
+        wire = BRepBuilderAPI_MakePolygon(gp_Pnt(0, 0, 0), gp_Pnt(1, 0, 0), gp_Pnt(1, 1, z),
+                                          gp_Pnt(0, 1, 0), True).Wire()
+        return BRepBuilderAPI_MakeFace(gp_Pln(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), wire, True).Face()
+
+    with pytest.raises(CADError, match="face 0 has a vertex 0.001 off the sketch plane"):
+        cl.mesh(face(1e-3), "proven")
+    m = cl.mesh(face(1e-12), "proven")
+    assert m.verify().ok and m.n_triangles > 0

@@ -328,18 +328,19 @@ def check_coplanar(faces, frame, tol):
         if np.linalg.norm(np.cross(n, nk)) > 1e-9 or abs(np.dot(o - origin, n)) > tol:
             raise CADError(f"face {k} is not in the sketch plane (origin {vector(origin)}, normal {vector(n)}): "
                            "all faces must be coplanar")
-        edges = subshapes(f, TopAbs_EDGE)
-        xyz = np.array([(p.X(), p.Y(), p.Z()) for e in edges for p in (BRep_Tool.Pnt_s(x) for x in _vertices(e))],
-                       np.float64).reshape(-1, 3) - origin
-        # in bulk, with a bound on the rounding of the products; a vertex near tol is measured
-        # as before, one by one (which also names the first one off the plane)
+        # each vertex once (a map of the face's vertices: 0.04 s on 6,400 holes, where two per
+        # edge took 0.12), in bulk, with a bound on the rounding of the products; a vertex
+        # near tol is measured as before, one by one (which also names the first one off it)
+        vmap = TopTools_IndexedMapOfShape()
+        TopExp.MapShapes_s(f, TopAbs_VERTEX, vmap)
+        pts = [BRep_Tool.Pnt_s(TopoDS.Vertex_s(vmap.FindKey(i))) for i in range(1, vmap.Size() + 1)]
+        xyz = np.array([(p.X(), p.Y(), p.Z()) for p in pts], np.float64).reshape(-1, 3) - origin
         if (np.abs(xyz @ n) + 1e-12 * (np.abs(xyz) @ np.abs(n)) <= tol).all():
             continue
-        for e in edges:
-            for v in (BRep_Tool.Pnt_s(x) for x in _vertices(e)):
-                d = abs(np.dot(_xyz(v) - origin, n))
-                if d > tol:
-                    raise CADError(f"face {k} has a vertex {d:.3g} off the sketch plane")
+        for p in pts:
+            d = abs(np.dot(_xyz(p) - origin, n))
+            if d > tol:
+                raise CADError(f"face {k} has a vertex {d:.3g} off the sketch plane")
 
 
 def _vertices(edge):
