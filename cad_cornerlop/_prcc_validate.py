@@ -414,7 +414,7 @@ def _chords_that_may_meet(points, curves, ends, is_line, seg, lo, hi, tol):
     cid = seg.cid[run]
     clo, chi = np.empty((nc, 2)), np.empty((nc, 2))
     clo[cid], chi[cid] = np.minimum.reduceat(lo, run), np.maximum.reduceat(hi, run)
-    involved = ~_apart_from_itself(curves, ends, is_line, seg, run, tol)
+    involved = ~_apart_from_itself(curves, ends, is_line, seg, tol)
     grid = BoxGrid(clo, chi)
     i, j = grid.pairs()
     involved[i] = involved[j] = True
@@ -426,7 +426,7 @@ def _chords_that_may_meet(points, curves, ends, is_line, seg, lo, hi, tol):
     return Segments(*(x[keep] for x in seg)), lo[keep], hi[keep]
 
 
-def _apart_from_itself(curves, ends, is_line, seg, run, tol):
+def _apart_from_itself(curves, ends, is_line, seg, tol):
     """``(nc,) bool``: the curve cannot come within ``tol`` of itself away from adjacent
     chords. Lines; and arcs of circles and ellipses ``c + u cos t + v sin t`` over at most one
     turn, whose points at parameters ``a, b`` are at least ``2 s sin(|a - b| / 2)`` apart
