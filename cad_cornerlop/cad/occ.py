@@ -706,10 +706,15 @@ def _wire_order(faces, emap, rep, uniq, curves=None, fr=None, margin=None):
         if outer is None:
             outer = BRepTools.OuterWire_s(f)
         for w in [outer] + [w for w in wires if not w.IsSame(outer)]:
-            exp = BRepTools_WireExplorer(w, f)
-            while exp.More():
-                k = rep.get(emap.FindIndex(exp.Current()) - 1)
-                exp.Next()
+            if w.NbChildren() == 1:  # one edge (a hole's circle): no need to walk it
+                edges = [TopoDS_Iterator(w).Value()]
+            else:
+                edges, exp = [], BRepTools_WireExplorer(w, f)
+                while exp.More():
+                    edges.append(exp.Current())
+                    exp.Next()
+            for e in edges:
+                k = rep.get(emap.FindIndex(e) - 1)
                 if k is not None and k not in seen:
                     seen.add(k)
                     order.append(k)
@@ -975,6 +980,10 @@ def _vertex_clusters(vmap, fr, floor):
 def _end_vertices(edge, vmap, k, ad=None):
     """Indices (into ``vmap``) of the vertices at the edge's first and last parameter (``ad``:
     the edge's ``BRepAdaptor_Curve`` if made already)."""
+    vf, vl = TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge)
+    if not vf.IsNull() and vf.IsSame(vl):  # a closed edge (a circle): one vertex at both ends,
+        i = vmap.FindIndex(vf) - 1  # whatever the parameters (0.06 s of 0.13 on 6,400 holes)
+        return i, i
     ad = BRepAdaptor_Curve(edge) if ad is None else ad
     a, b = ad.FirstParameter(), ad.LastParameter()
     found = []
