@@ -982,8 +982,8 @@ def _end_vertices(edge, vmap, k, ad=None):
     the edge's ``BRepAdaptor_Curve`` if made already)."""
     vf, vl = TopExp.FirstVertex_s(edge), TopExp.LastVertex_s(edge)
     if not vf.IsNull() and vf.IsSame(vl):  # a closed edge (a circle): one vertex at both ends,
-        i = vmap.FindIndex(vf) - 1  # whatever the parameters (0.06 s of 0.13 on 6,400 holes)
-        return i, i
+        i = vmap.FindIndex(vf) - 1  # whatever the parameters (with the one-edge wires of
+        return i, i  # _wire_order: face_curves 0.54 -> 0.48 s on 6,400 holes)
     ad = BRepAdaptor_Curve(edge) if ad is None else ad
     a, b = ad.FirstParameter(), ad.LastParameter()
     found = []
