@@ -1090,12 +1090,24 @@ def face_measures(face, adaptive=True):
     (u, v), and then ``GProp`` projects each edge's 3D curve anew, more than once; the copy
     stores them. On the face with 6,400 holes: copy 0.38 s + area 0.09 s, against 0.95 s for
     the area of the face itself."""
+    return _gprop_area(_area_copy(face), adaptive), _boundary_length(face)
+
+
+def _area_copy(face):
+    """OCC's copy of ``face``, whose edges store their (u, v) curves (see :func:`face_measures`)."""
+    return TopoDS.Face_s(BRepBuilderAPI_Copy(face, True, False).Shape())
+
+
+def _gprop_area(face, adaptive):
     props = GProp_GProps()
-    copy = TopoDS.Face_s(BRepBuilderAPI_Copy(face, True, False).Shape())
     if adaptive:
-        BRepGProp.SurfaceProperties_s(copy, props, 1e-12)
+        BRepGProp.SurfaceProperties_s(face, props, 1e-12)
     else:
-        BRepGProp.SurfaceProperties_s(copy, props)
+        BRepGProp.SurfaceProperties_s(face, props)
+    return abs(props.Mass())
+
+
+def _boundary_length(face):
     total = 0.0
     ex = TopExp_Explorer(face, TopAbs_EDGE)
     while ex.More():
@@ -1103,7 +1115,7 @@ def face_measures(face, adaptive=True):
         ex.Next()
         if not BRep_Tool.Degenerated_s(e):
             total += GCPnts_AbscissaPoint.Length_s(BRepAdaptor_Curve(e), 1e-12)
-    return abs(props.Mass()), total
+    return total
 
 
 def check_against_occ(curves, left, right, faces, origin, gap):
@@ -1129,10 +1141,11 @@ def check_against_occ(curves, left, right, faces, origin, gap):
     area, length = region_measures(curves, left, right, len(faces), origin)
     out = []
     for fi, f in enumerate(faces):
-        occ_area, occ_len = face_measures(f, adaptive=False)
+        copy, occ_len = _area_copy(f), _boundary_length(f)  # once, for both areas below
+        occ_area = _gprop_area(copy, adaptive=False)
         slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
         if not abs(area[fi] - occ_area) <= slack:  # OCC's quick figure may be the one that is off
-            occ_area, occ_len = face_measures(f, adaptive=True)
+            occ_area = _gprop_area(copy, adaptive=True)
             slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
         out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))
         if not abs(area[fi] - occ_area) <= slack:
