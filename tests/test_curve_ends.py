@@ -273,6 +273,33 @@ def test_one_sided_tangents_match_occ_at_every_knot(name):
     assert turned > 0.5  # every case has a real corner: the other side's tangent would fail
 
 
+@pytest.mark.parametrize("name", list(KNOTTED))
+def test_python_curve_fallback_has_one_sided_end_tangents(name):
+    """An edge that ends at a knot and becomes a :class:`PyCurve` over OCC's adaptor (the
+    fallback for geometry the adapter cannot map exactly) reports, at each end, the tangent of
+    its own span: OCC's LocalD1 on the span inside the edge, never the neighbour's across the
+    knot (the adaptor's D1 at a trimmed end is one-sided; a plain Geom D1 at a knot is not)."""
+    from cad_cornerlop.cad.occ import _Frame, _py_curve
+
+    g = KNOTTED[name]()
+    fr = _Frame(XY)
+    turned = 0.0
+    for i in range(1, g.NbKnots()):
+        lo, hi = g.Knot(i), g.Knot(i + 1)
+        py = _py_curve(BRepAdaptor_Curve(BRepBuilderAPI_MakeEdge(g, lo, hi).Edge()), lo, hi, fr)
+        d = np.asarray(py.tangent(np.array([lo, hi])))
+        for end, (u, ref) in enumerate(((lo, local_d1(g, lo, i, i + 1)), (hi, local_d1(g, hi, i, i + 1)))):
+            scale = np.abs(ref).max() + 1.0
+            assert np.abs(d[end] - ref).max() <= 1e-11 * scale, (name, u, d[end], ref)
+            h = 1e-7 * (hi - lo)
+            inside = unit(occ_dn(g, u + h if end == 0 else u - h, 1))
+            assert angle(py.end_tangents()[end], inside) <= 1e-5, (name, u)
+            if 1 < i + end < g.NbKnots():  # an interior knot: the other span's direction there
+                other = unit(occ_dn(g, u - h if end == 0 else u + h, 1))
+                turned = max(turned, angle(inside, other))
+    assert turned > 0.5  # each case has a real corner: the neighbour's tangent would fail above
+
+
 def test_smooth_knots_are_no_corner_knots():
     """A periodic spline with simple knots (C2) has no corner knot and a one-sided tangent at
     the seam that matches OCC from both sides."""
