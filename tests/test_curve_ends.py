@@ -432,6 +432,31 @@ def test_kinked_spline_face_lops_an_acute_kink(name):
         assert lopped_at(m, sketch_xy(m, apex.X(), apex.Y())) == acute, (name, opts)
 
 
+@pytest.mark.parametrize("name", list(KINK_FACES))
+def test_kinked_face_through_the_python_curve_fallback(name, monkeypatch):
+    """The same kinked faces with every B-spline taken as a PyCurve over OCC's adaptor (the
+    fallback for geometry the adapter cannot map exactly): OCC's C2 interval ends become
+    breaks, the pre-split cuts there, and the kink is lopped exactly when it is acute. Without
+    the breaks each of these was refused (the 2^-40 split guard); with breaks but the
+    tangent_fn's own end values, four ran into that guard and the periodic one meshed with its
+    acute kink not lopped."""
+    from cad_cornerlop.cad import occ
+
+    monkeypatch.setattr(occ, "_bspline_curve", lambda *a: None)
+    g = KINK_FACES[name]()
+    face = occ_face(g)
+    kinks = [i for i in range(2, g.NbKnots()) if g.Multiplicity(i) >= g.Degree() - (name == "cusp at a knot")]
+    u = g.Knot(kinks[0])
+    h = 1e-7 * (g.LastParameter() - g.FirstParameter())
+    acute = angle(-occ_dn(g, u - h, 1), occ_dn(g, u + h, 1)) < math.pi / 2
+    apex = g.Value(u)
+    m = cl.mesh(face)
+    assert m.completed
+    assert any(type(c).__name__ == "PyCurve" for c in m.prcc.curves)  # the fallback was taken
+    check_mesh_against_face(m, face)
+    assert lopped_at(m, sketch_xy(m, apex.X(), apex.Y())) == acute, name
+
+
 def test_periodic_spline_face_meshes():
     face = occ_face(flower([1] * 9))
     m = cl.mesh(face, max_area=0.005)

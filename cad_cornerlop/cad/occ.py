@@ -39,6 +39,7 @@ from OCP.BRepTools import BRepTools, BRepTools_WireExplorer
 from OCP.GeomAbs import (
     GeomAbs_BezierCurve,
     GeomAbs_BSplineCurve,
+    GeomAbs_C2,
     GeomAbs_Circle,
     GeomAbs_Ellipse,
     GeomAbs_Line,
@@ -51,6 +52,7 @@ from OCP.IFSelect import IFSelect_RetDone
 from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
 from OCP.ShapeFix import ShapeFix_Face
 from OCP.STEPControl import STEPControl_Reader
+from OCP.TColStd import TColStd_Array1OfReal
 from OCP.TopAbs import (
     TopAbs_EDGE,
     TopAbs_EXTERNAL,
@@ -513,7 +515,21 @@ def _py_curve(ad, a, b, fr):
         turn = np.abs(np.angle(np.exp(1j * np.diff(ang))))
         return float(TV_SAFETY * turn.sum() + 1e-3 * (tb - ta) / (b - a))
 
-    return PyCurve(point, tangent, a, b, tv_bound_fn=tv_bound, vectorized=True)
+    return PyCurve(point, tangent, a, b, tv_bound_fn=tv_bound, vectorized=True, breaks=_kink_breaks(ad, a, b))
+
+
+def _kink_breaks(ad, a, b):
+    """The parameters inside (a, b) where OCC's curve is less than C2 (its ``Intervals`` at
+    ``GeomAbs_C2``), where its tangent direction may turn at once: a C0 knot, or a C1 knot where
+    the derivative vanishes (a repeated pole), both kinks the pre-split must cut at. A C1 knot
+    whose direction is continuous costs one more input point, which no corner check lops."""
+    n = ad.NbIntervals(GeomAbs_C2)
+    if n <= 1:
+        return ()
+    iv = TColStd_Array1OfReal(1, n + 1)
+    ad.Intervals(iv, GeomAbs_C2)
+    t = np.array([iv.Value(i) for i in range(2, n + 1)])
+    return t[(t > a) & (t < b)]
 
 
 # ---------------------------------------------------------------------------------------------

@@ -39,6 +39,12 @@ class PyCurve(Curve):
         bound; provide ``tv_bound_fn`` when one is known.
     vectorized : bool
         Whether ``point_fn`` and ``tangent_fn`` accept arrays.
+    breaks : sequence of float, optional
+        Parameters inside (t0, t1) where the tangent direction may jump (a kink: OCC's C1
+        interval ends). The pre-split cuts the curve there, so each kink is an input point
+        that may be lopped; and where a piece ends at a break, its end tangent and its total
+        variation are taken from inside the piece, whatever side ``tangent_fn`` reports
+        there (OCC's ``D1`` at an interior knot is the right-hand span's).
 
     Examples
     --------
@@ -50,7 +56,7 @@ class PyCurve(Curve):
 
     kind = _eval.PYTHON
 
-    def __init__(self, point_fn, tangent_fn, t0, t1, tv_bound_fn=None, vectorized=False):
+    def __init__(self, point_fn, tangent_fn, t0, t1, tv_bound_fn=None, vectorized=False, breaks=()):
         if not (callable(point_fn) and callable(tangent_fn)):
             raise InputError("PyCurve: point_fn and tangent_fn must be callables")
         self.point_fn = point_fn
@@ -58,6 +64,22 @@ class PyCurve(Curve):
         self.tv_bound_fn = tv_bound_fn
         self.vectorized = bool(vectorized)
         self._set_interval(t0, t1)
+        b = np.unique(np.asarray(breaks, dtype=np.float64).reshape(-1))
+        if not np.isfinite(b).all():
+            raise InputError(f"PyCurve: breaks must be finite parameters, got {b.tolist()}")
+        self.breaks = b
+
+    def _at_break(self, t):
+        """Whether ``t`` is one of the breaks (to 1e-12 of the interval: a piece's end is the
+        break's float itself, this allows for a parameter recomputed on the way)."""
+        if not len(self.breaks):
+            return False
+        return bool(np.abs(self.breaks - t).min() <= 1e-12 * (self.t1 - self.t0 + abs(t)))
+
+    def _inside(self, ta, tb):
+        """``(ta, tb)`` moved 1e-9 of the interval into it at the ends that are breaks."""
+        h = 1e-9 * (tb - ta)
+        return (ta + h if self._at_break(ta) else ta), (tb - h if self._at_break(tb) else tb)
 
     def _call(self, fn, t):
         t = np.asarray(t, dtype=np.float64)
@@ -81,6 +103,10 @@ class PyCurve(Curve):
         ta, tb = self._interval(ta, tb)
         if ta == tb:
             return 0.0
+        # at a break the tangent_fn may report the other side's tangent: the piece's variation
+        # is taken to 1e-9 of its interval from the break (the turn over that sliver is below
+        # the bound's own margin)
+        ta, tb = self._inside(ta, tb)
         if self.tv_bound_fn is not None:
             return float(self.tv_bound_fn(ta, tb))
         d = self.tangent(np.linspace(ta, tb, _SAMPLES + 1))
@@ -89,11 +115,32 @@ class PyCurve(Curve):
         return float(np.arctan2(np.abs(cross), dot).sum())
 
     def sub(self, ta, tb):
-        return PyCurve(self.point_fn, self.tangent_fn, ta, tb, self.tv_bound_fn, self.vectorized)
+        return PyCurve(self.point_fn, self.tangent_fn, ta, tb, self.tv_bound_fn, self.vectorized, self.breaks)
 
     def presplit(self, tau):
         tau = check_tau(tau)
-        return bisect_presplit(self, tau, self.t0, self.t1, (), 3 if self.is_closed() else 1)
+        return bisect_presplit(self, tau, self.t0, self.t1, self.breaks, 3 if self.is_closed() else 1)
+
+    def end_tangents(self):
+        """The generic one-sided limits (:meth:`Curve.end_tangents`); at an end that is a break,
+        the limit of the direction from inside the piece: ``tangent_fn`` 1e-6, 1e-8 and 1e-10 of
+        the interval in, the last that does not vanish (the direction to about that fraction)."""
+        out = super().end_tangents()
+        span = self.t1 - self.t0
+        for end, t in ((0, self.t0), (1, self.t1)):
+            if not self._at_break(t):
+                continue
+            v = None
+            for f in (1e-6, 1e-8, 1e-10):
+                w = np.asarray(self.tangent(t - f * span if end else t + f * span), np.float64).reshape(2)
+                if not np.hypot(*w) > 0.0:
+                    break
+                v = w
+            if v is None:
+                raise GeometryError(f"{self!r}: no tangent direction at t={t!r} (the curve stays at a point)",
+                                    location=self.point(t))
+            out[end] = v / np.hypot(*v)
+        return out
 
     def bbox(self):
         """Box of a 257-point polyline padded by its longest segment (not a strict bound)."""
