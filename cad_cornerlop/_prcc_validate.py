@@ -212,8 +212,10 @@ def segments(curves, ends, is_line, polys):
         # and room for the rounding of the points themselves: far from the origin a small
         # model's tol can be below their last bit, which the middle-point measure then picked
         # up by accident (review: a point on a 4e-7 circle at 1e8 was accepted without it)
-        out.sag[nl:] += (1e-12 * np.hypot(B[:, 0] - A[:, 0], B[:, 1] - A[:, 1])
-                         + _ROUNDING * np.maximum(np.abs(A).max(axis=1), np.abs(B).max(axis=1)))
+        # (the largest coordinate of either end column by column: numpy's max along a row of
+        # two is ten times slower, 0.09 s on the plate's chords)
+        big = np.maximum(np.maximum(np.abs(A[:, 0]), np.abs(A[:, 1])), np.maximum(np.abs(B[:, 0]), np.abs(B[:, 1])))
+        out.sag[nl:] += 1e-12 * np.hypot(B[:, 0] - A[:, 0], B[:, 1] - A[:, 1]) + _ROUNDING * big
         out.cid[nl:] = np.repeat(cs, m)
         out.va[nl:] = np.where(k == 0, np.repeat(ends[cs, 0], m), -1)
         out.vb[nl:] = np.where(k == last, np.repeat(ends[cs, 1], m), -1)
