@@ -29,7 +29,9 @@ import argparse
 import contextlib
 import dataclasses
 import os
+import signal
 import sys
+import threading
 import time
 
 from .batch import Deferred
@@ -347,6 +349,46 @@ def _compiled(seconds) -> str:
     return f" (compiling {seconds:.2f} s, first run only)" if seconds > 0.005 else ""
 
 
+class _Interrupts:
+    """Ctrl-C, remembered: while active (in the main thread, where Python's own handler is in
+    place), SIGINT sets :attr:`seen` before it raises ``KeyboardInterrupt``.
+
+    A library may swallow that exception or turn it into another: numpy's import, interrupted
+    while it loads ``datetime``, raises an ``ImportError``, and a run was seen to mesh its whole
+    job and exit 0 after a SIGINT 0.2 s into the imports. :meth:`check` (before each output file
+    is started, and when the command ends) raises the interrupt again, and :func:`main` reports
+    any failure after a SIGINT as the interrupt it was."""
+
+    current = None
+
+    def __init__(self):
+        self.seen = False
+        self._old = None
+
+    def __enter__(self):
+        if (threading.current_thread() is threading.main_thread()
+                and signal.getsignal(signal.SIGINT) is signal.default_int_handler):
+            self._old = signal.signal(signal.SIGINT, self._on_sigint)
+        self._outer, _Interrupts.current = _Interrupts.current, self
+        return self
+
+    def _on_sigint(self, signum, frame):
+        self.seen = True
+        raise KeyboardInterrupt
+
+    def __exit__(self, *exc):
+        _Interrupts.current = self._outer
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+        return False
+
+    @classmethod
+    def check(cls):
+        """Raise ``KeyboardInterrupt`` if a SIGINT came while active (whatever became of it)."""
+        if cls.current is not None and cls.current.seen:
+            raise KeyboardInterrupt
+
+
 class _Outputs:
     """Files being written: on any failure or Ctrl-C before :meth:`done`, the ones started are
     removed, so no partly written file is left behind (a file that existed before is gone too:
@@ -359,6 +401,7 @@ class _Outputs:
         return self
 
     def start(self, path):
+        _Interrupts.check()  # a Ctrl-C a library swallowed: no file is begun after it
         self._paths.append(os.path.abspath(path))
 
     def done(self):
@@ -716,21 +759,31 @@ def main(argv=None) -> int:
     """
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
-    try:
-        if argv and argv[0] == "bench":
-            return cmd_bench(argv[1:])
-        args = build_parser().parse_args(argv)
-        return {"demo": cmd_demo, "info": cmd_info, "compile": cmd_compile}.get(args.command, cmd_mesh)(args)
-    except KeyboardInterrupt:
-        sys.stderr.write("cornerlop: interrupted\n")
-        return 130
-    except SystemExit:
-        raise
-    except Exception as exc:
-        if debug:
+    with _Interrupts() as sigint:
+        try:
+            if argv and argv[0] == "bench":
+                status = cmd_bench(argv[1:])
+            else:
+                args = build_parser().parse_args(argv)
+                status = {"demo": cmd_demo, "info": cmd_info, "compile": cmd_compile}.get(args.command, cmd_mesh)(args)
+            _Interrupts.check()
+            return status
+        except KeyboardInterrupt:
+            sys.stderr.write("cornerlop: interrupted\n")
+            return 130
+        except SystemExit:
+            if sigint.seen:
+                sys.stderr.write("cornerlop: interrupted\n")
+                return 130
             raise
-        sys.stderr.write(f"cornerlop: error: {_one_line(exc)}\n")
-        return 1
+        except Exception as exc:
+            if sigint.seen:  # what a library made of the KeyboardInterrupt (an ImportError, ...)
+                sys.stderr.write("cornerlop: interrupted\n")
+                return 130
+            if debug:
+                raise
+            sys.stderr.write(f"cornerlop: error: {_one_line(exc)}\n")
+            return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -77,6 +77,50 @@ def test_outputs_removes_partial_files(tmp_path):
     assert keep.read_text() == "done"
 
 
+def _swallowing(kind):
+    """A command that gets a SIGINT and, as a library may, turns the KeyboardInterrupt into
+    ``kind`` (numpy's import, interrupted while it loads datetime, raised this ImportError), or
+    swallows it (``kind=None``) and goes on to write its output file."""
+
+    def cmd(args):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)  # the handler raises in here
+        except KeyboardInterrupt:
+            if kind is not None:
+                raise kind("PyCapsule_Import could not import module \"datetime\"") from None
+        with cli._Outputs() as files:
+            files.start(args.output)
+            with open(args.output, "w") as f:
+                f.write("$MeshFormat\n")
+            files.done()
+        return 0
+
+    return cmd
+
+
+@pytest.mark.parametrize("kind", [ImportError, RuntimeError, None])
+def test_ctrl_c_a_library_swallowed_is_still_an_interrupt(tmp_path, monkeypatch, capsys, kind):
+    out = tmp_path / "x.msh"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    monkeypatch.setattr(cli, "cmd_mesh", _swallowing(kind))
+    assert cli.main(["mesh", "in.poly", "-o", str(out)]) == 130
+    assert capsys.readouterr().err == "cornerlop: interrupted\n"
+    assert not out.exists()  # a swallowed interrupt: no file begun after it
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handed back
+
+
+def test_the_same_failure_without_ctrl_c_is_an_error(tmp_path, monkeypatch, capsys):
+    """The control: the command's own ImportError, with no SIGINT, is reported as an error."""
+
+    def cmd(args):
+        raise ImportError("PyCapsule_Import could not import module \"datetime\"")
+
+    monkeypatch.setattr(cli, "cmd_mesh", cmd)
+    assert cli.main(["mesh", "in.poly", "-o", str(tmp_path / "x.msh")]) == 1
+    assert capsys.readouterr().err.startswith("cornerlop: error: internal error: ImportError: PyCapsule_Import")
+
+
 @pytest.mark.parametrize("delay", [0.2, 1.0, 3.0])
 @pytest.mark.slow
 def test_ctrl_c_at_any_moment(tmp_path, delay):
