@@ -1,6 +1,15 @@
 """The project's exceptions: every one is a ``ValueError`` that names the problem and where."""
 
 
+def fmt_point(p):
+    """A location ``(x, y)`` as the error messages write it (6 significant digits).
+
+    >>> fmt_point((0.1, 2.0 / 3.0))
+    '(0.1, 0.666667)'
+    """
+    return f"({p[0]:.6g}, {p[1]:.6g})"
+
+
 class CornerlopError(ValueError):
     """Base class of every error cad_cornerlop raises on bad input."""
 

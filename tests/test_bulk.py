@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from cad_cornerlop import _prcc_regions as R
+from cad_cornerlop.prcc import regions as R
 from cad_cornerlop.curves import Bezier, CircleArc, EllipseArc, Line, Nurbs, PyCurve
 from cad_cornerlop.curves._many import pack, packable, points_at
 
@@ -105,7 +105,7 @@ def test_box_grid_finds_what_shapely_strtree_finds():
     GEOS's envelope tests, on boxes of very different sizes, touching and degenerate ones."""
     import shapely
 
-    from cad_cornerlop._prcc_broadphase import BoxGrid
+    from cad_cornerlop.prcc.broadphase import BoxGrid
 
     rng = np.random.default_rng(3)
     for _ in range(8):

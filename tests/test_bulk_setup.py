@@ -8,8 +8,8 @@ computation on random arcs and ellipses (wide ranges of centres, radii and param
 import numpy as np
 import pytest
 
-from cad_cornerlop import _prcc_validate as val
-from cad_cornerlop import prcc as prcc_mod
+from cad_cornerlop.prcc import validate as val
+from cad_cornerlop.prcc import complex as prcc_mod
 from cad_cornerlop.curves import CircleArc, EllipseArc, Line, Nurbs
 from cad_cornerlop.curves.arc import conic_bbox, conic_bboxes, fill_bboxes
 from cad_cornerlop.errors import GeometryError

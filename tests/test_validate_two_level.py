@@ -1,7 +1,7 @@
 """Review of issue 13's speed-ups of Definition 1's check (the two-level broad phase, the arcs'
 closed-form sagitta) and of the collector pause: they must never change an outcome.
 
-The two-level broad phase (``_prcc_validate._chords_that_may_meet``) drops the chords of curves
+The two-level broad phase (``prcc.validate._chords_that_may_meet``) drops the chords of curves
 that cannot meet anything; the reference here is the one-level broad phase it replaced, the same
 module with that filter made the identity. Outcomes of the known-geometry cases are decided from
 the geometry (a gap in units of the tolerance), never from what the code does.
@@ -14,7 +14,7 @@ import threading
 import numpy as np
 import pytest
 
-from cad_cornerlop import _prcc_validate as val
+from cad_cornerlop.prcc import validate as val
 from cad_cornerlop.curves import Bezier, CircleArc, EllipseArc, Line, PyCurve
 from cad_cornerlop.errors import GeometryError
 from cad_cornerlop.prcc import PRCC

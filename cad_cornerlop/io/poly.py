@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import FormatError
+from ..errors import FormatError, GeometryError, fmt_point
 
 
 def _lines(path):
@@ -192,11 +192,11 @@ def write_poly(path, prcc):
         if not isinstance(curve, Line):
             raise FormatError(f"write_poly: curve {c} is a {type(curve).__name__}; .poly files hold "
                               "straight segments only")
-    prcc.region_at(np.zeros((0, 2)))  # make sure faces are known
     holes, regions = [], []
-    for f, face in enumerate(prcc._faces):
+    faces, face_region = prcc.faces()
+    for f, face in enumerate(faces):
         p = face.representative_point()
-        r = int(prcc._face_region[f])
+        r = int(face_region[f])
         if r < 0:
             holes.append((float(p.x), float(p.y)))
         else:
@@ -224,6 +224,33 @@ def _number(name, r):
         return v if np.isfinite(v) else float(r)
     except ValueError:
         return float(r)
+
+
+def from_poly(path):
+    """The PRCC of a Triangle ``.poly`` file (:func:`read_poly`); ``PRCC.from_poly`` calls this.
+
+    Vertices become points (all of them, in file order), segments Lines with their markers
+    as ``source``.  The domain is what Triangle's ``-p`` (without ``-c``) meshes: the faces
+    enclosed by segments, minus the faces holding a hole point; faces outside every loop
+    of segments are outside (-1).  Regional attributes name regions (seeds with the same
+    attribute and area bound are one region); faces no seed reaches are region ``"0"``
+    (attribute 0, as in Triangle's ``-A``); with no regional attributes the whole domain
+    is one region ``"0"``.
+    """
+    from ..curves import Line
+    from ..prcc import PRCC
+
+    d = read_poly(path)
+    v, seg = d["vertices"], d["segments"]
+    curves = []
+    for s, (a, b) in enumerate(seg):
+        if a == b or np.array_equal(v[a], v[b]):
+            raise GeometryError(f"{path}: segment {s} joins vertex {a} to itself {fmt_point(v[a])}: "
+                                "zero length", location=v[a])
+        curves.append(Line(v[a], v[b]))
+    seeds = [(x, y, f"{attr:g}", area) for x, y, attr, area in d["regions"]]
+    return PRCC.from_arrangement(v, curves, seg, holes=d["holes"], seeds=seeds, default_region="0",
+                                 one_region=True, sources=d["segment_markers"])
 
 
 def from_triangle(d):

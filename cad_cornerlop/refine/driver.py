@@ -15,7 +15,7 @@ from scipy.spatial import cKDTree
 
 from .._gc import paused
 from ..engine.delaunay import build
-from ..errors import RefinementError
+from ..errors import RefinementError, fmt_point
 from ..result import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
@@ -352,7 +352,7 @@ def _message(st, status) -> str:
              K.DOING_CURVE: "splitting encroached subcurves (rule 12)",
              K.DOING_TRI: "splitting bad triangles (rule 13)"}.get(int(st.cnt[S.LAST_KIND]), "setting up")
     v = int(st.cnt[S.LAST_V])
-    where = f" near ({st.xy[v, 0]:.6g}, {st.xy[v, 1]:.6g})" if 0 <= v < nv else ""
+    where = f" near {fmt_point(st.xy[v])}" if 0 <= v < nv else ""
     s = int(st.cnt[S.SHRUNK])
     if status == K.STUCK and s >= 0:
         a, b = int(st.sa[s]), int(st.sb[s])
@@ -360,7 +360,7 @@ def _message(st, status) -> str:
         at = next((p for p in (a, b) if p < n_in), a)
         length = float(np.hypot(*(st.xy[a] - st.xy[b])))
         return (f"refinement stopped while {doing}: the curve edges at "
-                f"({st.xy[at, 0]:.6g}, {st.xy[at, 1]:.6g}) were split down to {length:.3g} "
+                f"{fmt_point(st.xy[at])} were split down to {length:.3g} "
                 "(2^-40 of the model's size) and still had to be split; a corner whose "
                 "triangles cannot reach min_angle does this (e.g. a 100 deg corner above 32 "
                 "deg): lower min_angle, or check the input for a tiny feature there")

@@ -24,14 +24,10 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from shapely import STRtree
 
-from ._prcc_validate import curve_xy
-from .curves.arc import CircleArc
-from .curves._many import pack, packable, points_at
-from .errors import GeometryError
-
-
-def _fmt(p):
-    return f"({p[0]:.6g}, {p[1]:.6g})"
+from .validate import curve_xy
+from ..curves.arc import CircleArc
+from ..curves._many import pack, packable, points_at
+from ..errors import GeometryError, fmt_point
 
 
 def _out_angles(points, curves, ends, is_line, polys):
@@ -244,7 +240,7 @@ def check_sides(left, right, faces, lf, rf, polys, label):
                 c0 = witness[f]
                 p = faces[f].representative_point()
                 raise GeometryError(
-                    f"regions overlap or do not close near ({p.x:.6g}, {p.y:.6g}): {label(c0)} "
+                    f"regions overlap or do not close near {fmt_point((p.x, p.y))}: {label(c0)} "
                     f"puts region {face_region[f]} there and {label(c)} puts region {r} "
                     f"(-1 = outside)", curves=(c0, c), location=(p.x, p.y))
     face_region[face_region == -3] = -1
@@ -318,7 +314,7 @@ def loop_orientation_area(xy):
     return 0.5 * float(np.dot(x, np.concatenate((y[1:], y[:1]))) - np.dot(y, np.concatenate((x[1:], x[:1]))))
 
 
-def chain_faces(faces, occ_ends, occ_uid, occ_flip, polys_of, nu, tol_fmt=_fmt):
+def chain_faces(faces, occ_ends, occ_uid, occ_flip, polys_of, nu):
     """Left/right of each distinct curve from faces given as loops of curves (``from_faces``).
 
     Parameters
@@ -369,10 +365,10 @@ def chain_faces(faces, occ_ends, occ_uid, occ_flip, polys_of, nu, tol_fmt=_fmt):
                         p = loop[k - 1].end if fwd[-1] else loop[k - 1].start
                         raise GeometryError(
                             f"{where} is open: curve {k} does not start or end where curve {k - 1} "
-                            f"ends, at {tol_fmt(p)}", location=p)
+                            f"ends, at {fmt_point(p)}", location=p)
                 if cur != (a0 if fwd[0] else b0):
                     p = loop[-1].end if fwd[-1] else loop[-1].start
-                    raise GeometryError(f"{where} is open: its last curve ends at {tol_fmt(p)}, "
+                    raise GeometryError(f"{where} is open: its last curve ends at {fmt_point(p)}, "
                                         "not where the first starts", location=p)
             fwd = [fw != occ_flip[(f, l, k)] for k, fw in enumerate(fwd)]  # along the distinct curve
             xy = np.concatenate([polys_of(occ_uid[(f, l, k)])[:: 1 if fw else -1][:-1]

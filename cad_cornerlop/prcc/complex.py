@@ -1,8 +1,8 @@
 """The piecewise regular curve complex (PRCC, Definition 1 of Pav & Walkington).
 
 Points, and non-closed curves meeting only at endpoints, with the regions on either side of
-each curve.  Every constructor validates (see :mod:`cad_cornerlop._prcc_validate`); regions
-are the faces of the curve arrangement (see :mod:`cad_cornerlop._prcc_regions`).
+each curve.  Every constructor validates (see :mod:`cad_cornerlop.prcc.validate`); regions
+are the faces of the curve arrangement (see :mod:`cad_cornerlop.prcc.regions`).
 """
 
 from typing import NamedTuple
@@ -12,12 +12,12 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from . import _prcc_regions as _reg
-from . import _prcc_validate as _val
-from .curves import CircleArc, EllipseArc, Line, pack_curves
-from .curves.arc import fill_bboxes
-from .curves._many import pack, packable, points_at
-from .errors import GeometryError, InputError
+from . import regions as _reg
+from . import validate as _val
+from ..curves import CircleArc, EllipseArc, Line, pack_curves
+from ..curves.arc import fill_bboxes
+from ..curves._many import pack, packable, points_at
+from ..errors import GeometryError, InputError
 
 #: Default snapping / validation tolerance, relative to the model size.
 TOL_REL = 1e-9
@@ -220,8 +220,8 @@ class PRCC:
         moved = np.flatnonzero((pts[ends] != raw).any(axis=(1, 2)))
         for c in moved:
             curves[c] = _snapped_line(curves[c], *pts[ends[c]], raw[c])
-        return cls._with_regions(pts, curves, ends, holes, regions or (), "default", False,
-                                 sources, source_names, curve_max_length, tol)
+        return cls.from_arrangement(pts, curves, ends, holes=holes, seeds=regions or (), sources=sources,
+                                    source_names=source_names, curve_max_length=curve_max_length, tol=tol)
 
     @classmethod
     def from_shapely(cls, geom, *, tol=None):
@@ -253,39 +253,53 @@ class PRCC:
 
     @classmethod
     def from_poly(cls, path):
-        """Read a Triangle ``.poly`` file (see :func:`cad_cornerlop.io.poly.read_poly`).
+        """Read a Triangle ``.poly`` file: :func:`cad_cornerlop.io.poly.from_poly` (the format's
+        reader and what its segments, holes and regional attributes mean live there).
 
-        Vertices become points (all of them, in file order), segments Lines with their markers
-        as ``source``.  The domain is what Triangle's ``-p`` (without ``-c``) meshes: the faces
-        enclosed by segments, minus the faces holding a hole point; faces outside every loop
-        of segments are outside (-1).  Regional attributes name regions (seeds with the same
-        attribute and area bound are one region); faces no seed reaches are region ``"0"``
-        (attribute 0, as in Triangle's ``-A``); with no regional attributes the whole domain
-        is one region ``"0"``.
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> p = os.path.join(tempfile.mkdtemp(), "tri.poly")
+        >>> _ = open(p, "w").write("3 2 0 0\\n1 0 0\\n2 1 0\\n3 0 1\\n3 0\\n1 1 2\\n2 2 3\\n3 3 1\\n0\\n")
+        >>> PRCC.from_poly(p)
+        PRCC(3 points, 3 curves, 1 regions)
         """
-        from .io.poly import read_poly
+        from ..io.poly import from_poly
 
-        d = read_poly(path)
-        v, seg = d["vertices"], d["segments"]
-        curves = []
-        for s, (a, b) in enumerate(seg):
-            if a == b or np.array_equal(v[a], v[b]):
-                raise GeometryError(f"{path}: segment {s} joins vertex {a} to itself ({v[a][0]:.6g}, "
-                                    f"{v[a][1]:.6g}): zero length", location=v[a])
-            curves.append(Line(v[a], v[b]))
-        seeds = [(x, y, f"{attr:g}", area) for x, y, attr, area in d["regions"]]
-        src = d["segment_markers"] if d["segment_markers"] is not None else None
-        return cls._with_regions(v, curves, seg, d["holes"], seeds, "0", True, src, None, None, None)
+        return from_poly(path)
 
     @classmethod
-    def _with_regions(cls, pts, curves, ends, holes, seeds, default, one_region, sources,
-                      source_names, max_length, tol):
-        out = cls(pts, curves, ends, source=sources, source_names=source_names,
-                  curve_max_length=max_length, tol=tol, validate=False)
+    def from_arrangement(cls, points, curves, ends, *, holes=(), seeds=(), default_region="default",
+                         one_region=False, sources=None, source_names=None, curve_max_length=None,
+                         tol=None):
+        """Build from points and curves as they are (no snapping): ``ends (nc, 2)`` index
+        ``points``; the regions are the faces of the curves' arrangement.
+
+        Parameters
+        ----------
+        holes : (h, 2) array_like
+            Points inside holes: their faces are outside (-1).
+        seeds : list of ``(x, y, name, max_area)``
+            Region seeds (Triangle's regional attributes): seeds with the same
+            ``(name, max_area)`` are one region; faces no seed reaches form the region
+            ``default_region``.  Without seeds every bounded face is its own region, or with
+            ``one_region`` the whole domain is one region ``default_region``.
+
+        Examples
+        --------
+        >>> from cad_cornerlop.curves import Line
+        >>> pts = [(0, 0), (1, 0), (0, 1)]
+        >>> c = PRCC.from_arrangement(pts, [Line(pts[0], pts[1]), Line(pts[1], pts[2]), Line(pts[2], pts[0])],
+        ...                           [(0, 1), (1, 2), (2, 0)], seeds=[(0.2, 0.2, "tri", 0.01)])
+        >>> c.region_names, c.region_max_area.tolist()
+        (['tri'], [0.01])
+        """
+        out = cls(points, curves, ends, source=sources, source_names=source_names,
+                  curve_max_length=curve_max_length, tol=tol, validate=False)
         out._validate_curves()
         faces, lf, rf = _reg.arrangement(out.points, out.curves, out.ends, out._is_line, out._polylines())
         holes = np.asarray(holes, np.float64).reshape(-1, 2)
-        left, right, names, area, _ = _reg.assign_regions(faces, lf, rf, holes, seeds, default, one_region)
+        left, right, names, area, _ = _reg.assign_regions(faces, lf, rf, holes, seeds, default_region, one_region)
         out.left, out.right, out.region_names, out.region_max_area = left, right, names, area
         out._validate_sides(faces, lf, rf)
         return out
@@ -328,12 +342,18 @@ class PRCC:
         return self._polys
 
     # ------------------------------------------------------------------ queries
-    def region_at(self, xy):
-        """Region id ``(k,) int64`` at each point ``xy (k, 2)``; -1 outside or on a curve."""
+    def faces(self):
+        """The faces of the curve arrangement: ``(polygons, region)``, a list of F shapely
+        polygons (on the curves' broad-phase polylines) and ``region (F,) int64``, the region
+        of each (-1 outside)."""
         if self._faces is None:
             self._validate_sides()
-        f = _reg.locate(self._faces, xy)
-        return np.append(self._face_region, -1)[f]
+        return self._faces, self._face_region
+
+    def region_at(self, xy):
+        """Region id ``(k,) int64`` at each point ``xy (k, 2)``; -1 outside or on a curve."""
+        faces, region = self.faces()
+        return np.append(region, -1)[_reg.locate(faces, xy)]
 
     def acute_corners(self, below=90.0):
         """``(n,) bool``: two curves at the point meet at a tangent angle below ``below``
@@ -378,10 +398,9 @@ class PRCC:
         return out
 
     def lfs0(self):
-        """``(n,) float64``: distance from each input point to the nearest other input point."""
-        if len(self.points) < 2:
-            return np.full(len(self.points), np.inf)
-        return cKDTree(self.points).query(self.points, k=2)[0][:, 1]
+        """``(n,) float64``: lfs_0, the distance from each input point to the nearest other
+        input point (:func:`lfs0`)."""
+        return lfs0(self.points)
 
     def presplit(self, tau=0.5):
         """A new PRCC whose curves all have total variation <= ``tau``.
@@ -452,6 +471,24 @@ class PRCC:
     def __repr__(self):
         return (f"PRCC({len(self.points)} points, {len(self.curves)} curves, "
                 f"{len(self.region_names)} regions)")
+
+
+def lfs0(points, at=None):
+    """lfs_0 (Pav & Walkington): the distance from each point ``points[at]`` (default: all) to
+    the nearest other of ``points (n, 2)``; inf with fewer than two points.  The one home of
+    this k-d tree query: ``PRCC.lfs0`` and the initial ball radius d_0 = (sqrt 2 - 1) lfs_0
+    (``refine.driver.initial_ball_radius``) call it.
+
+    Examples
+    --------
+    >>> lfs0(np.array([(0.0, 0.0), (3.0, 4.0), (3.0, 5.0)])).tolist()
+    [5.0, 1.0, 1.0]
+    """
+    points = np.asarray(points, np.float64).reshape(-1, 2)
+    query = points if at is None else points[at]
+    if len(points) < 2:
+        return np.full(len(query), np.inf)
+    return cKDTree(points).query(query, k=2)[0][:, 1]
 
 
 # ---------------------------------------------------------------------- helpers
@@ -594,8 +631,8 @@ def _end_angles(curves, which):
     of pieces) in bulk: their derivatives at t0 and t1 in one compiled call (``points_at``, the
     kernel ``PackedCurve.end_tangents`` calls), normalised and turned to angles as it does; the
     others, and any with a vanishing derivative, one by one."""
-    from .curves.base import PackedCurve
-    from .curves._eval import ARC, ELLIPSE
+    from ..curves.base import PackedCurve
+    from ..curves._eval import ARC, ELLIPSE
 
     sub = [curves[c] for c in which.tolist()]
     bulk = packable(sub) & np.array([c.kind in (ARC, ELLIPSE) and type(c).end_tangents is PackedCurve.end_tangents

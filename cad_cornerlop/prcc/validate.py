@@ -7,7 +7,7 @@ The checks here work in two phases:
 * broad phase: every curve is drawn as a polyline (lines: one chord; other curves: a chord per
   0.04 rad of total variation), each chord gets a *sagitta* bound (twice the distance of the
   curve's mid-piece point from the chord), and a uniform grid of the chords' boxes
-  (``_prcc_broadphase``) finds chord pairs that come within ``tol + sagittas`` of each other;
+  (``prcc/broadphase.py``) finds chord pairs that come within ``tol + sagittas`` of each other;
 * narrow phase: line/line pairs are decided on the chords themselves (they are the curves);
   every other candidate is confirmed on the exact curves by a damped Gauss-Newton search for
   the closest pair of points in the two parameter boxes.
@@ -29,12 +29,12 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ._prcc_broadphase import BoxGrid
-from .curves._eval import ARC
-from .curves.arc import CircleArc
-from .curves.ellipse import EllipseArc
-from .curves._many import pack, packable, points_at
-from .errors import GeometryError
+from .broadphase import BoxGrid
+from ..curves._eval import ARC
+from ..curves.arc import CircleArc
+from ..curves.ellipse import EllipseArc
+from ..curves._many import pack, packable, points_at
+from ..errors import GeometryError, fmt_point
 
 _SEP = 1e-9  # relative separation below which curves near a common endpoint are said to meet
 _RING_MIN = 1e-5  # innermost ring radius, relative to the model size
@@ -315,10 +315,6 @@ def closest_to_point(c, a0, a1, p, iters=40):
     return best
 
 
-def _fmt(p):
-    return f"({p[0]:.6g}, {p[1]:.6g})"
-
-
 def check_points(points, tol):
     """Non-finite and coincident input points."""
     bad = ~np.isfinite(points).all(axis=1)
@@ -328,7 +324,7 @@ def check_points(points, tol):
     pairs = cKDTree(points).query_pairs(tol, output_type="ndarray") if len(points) > 1 else ()
     if len(pairs):
         i, j = sorted(pairs[0])
-        raise GeometryError(f"points {i} and {j} coincide at {_fmt(points[i])}", location=points[i])
+        raise GeometryError(f"points {i} and {j} coincide at {fmt_point(points[i])}", location=points[i])
 
 
 def check_curves(points, curves, ends, is_line, polys, tol, size, label):
@@ -350,8 +346,8 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
         c, side = np.argwhere(bad)[0]
         p = raw[c, side]
         raise GeometryError(
-            f"{label(c)} {'ends' if side else 'starts'} at {_fmt(p)}, not at its point "
-            f"{ends[c, side]} {_fmt(points[ends[c, side]])}", curves=(c,), location=p)
+            f"{label(c)} {'ends' if side else 'starts'} at {fmt_point(p)}, not at its point "
+            f"{ends[c, side]} {fmt_point(points[ends[c, side]])}", curves=(c,), location=p)
     length = np.linalg.norm(points[ends[:, 1]] - points[ends[:, 0]], axis=1)
     if len(cs):  # each polyline's length in bulk; those near tol again as the sum it was
         npts = np.array([len(polys[c][1]) for c in cs.tolist()])
@@ -365,7 +361,7 @@ def check_curves(points, curves, ends, is_line, polys, tol, size, label):
     if (length <= tol).any():
         c = int(np.flatnonzero(length <= tol)[0])
         p = polys[c][1][0]
-        raise GeometryError(f"{label(c)} has zero length at {_fmt(p)}", curves=(c,), location=p)
+        raise GeometryError(f"{label(c)} has zero length at {fmt_point(p)}", curves=(c,), location=p)
     seg = segments(curves, ends, is_line, polys)
     # broad phase on chord boxes grown by tol + sagitta (bounding-box overlap only), in two
     # levels: each curve's box (the union of its chords' boxes) first, then the chords of the
@@ -466,8 +462,8 @@ def _shared_vertex(seg, i, j):
 def _raise_pair(c1, c2, p, label, how="cross"):
     c1, c2 = sorted((int(c1), int(c2)))
     if c1 == c2:
-        raise GeometryError(f"{label(c1)} intersects itself at {_fmt(p)}", curves=(c1,), location=p)
-    raise GeometryError(f"{label(c1)} and {label(c2)} {how} at {_fmt(p)}", curves=(c1, c2), location=p)
+        raise GeometryError(f"{label(c1)} intersects itself at {fmt_point(p)}", curves=(c1,), location=p)
+    raise GeometryError(f"{label(c1)} and {label(c2)} {how} at {fmt_point(p)}", curves=(c1, c2), location=p)
 
 
 def _check_line_overlap(seg, i, j, v, tol, label):
@@ -501,7 +497,7 @@ def _check_point_on_curve(points, curves, ends, is_line, seg, grid, tol, label):
             continue
         if dist <= tol:
             raise GeometryError(f"point {p[k]} lies on {label(c[k])} away from its endpoints, at "
-                                f"{_fmt(where)}", curves=(c[k],), location=where)
+                                f"{fmt_point(where)}", curves=(c[k],), location=where)
 
 
 def _check_pair(points, curves, ends, seg, p, q, tol, label):
