@@ -88,14 +88,13 @@ def lop_corners(st, acute, cap2, sbuf, work):
     the triangles rule 13 leaves alone inside 2 d(p) respect the size bound too; termination
     then rests on the size bound rather than on Lemma 4 near p.
     """
-    c0 = BALL_PER_LFS0
     n_in = st.cnt[S.N_IN]
     lfs2 = np.empty(n_in)
     for p in range(n_in):  # lfs_0 from D(P), before any Steiner point exists
         lfs2[p] = nearest2(st, p)
     for p in range(n_in):
-        if acute[p]:
-            st.bd2[p] = min(c0 * c0 * lfs2[p], cap2[p])
+        if acute[p]:  # d_0^2, squared as it is used (driver.initial_ball_radius gives d_0 itself)
+            st.bd2[p] = min(BALL_PER_LFS0 * BALL_PER_LFS0 * lfs2[p], cap2[p])
     for p in range(n_in):
         if acute[p]:
             if not split_ball(st, p, 1.0, np.inf, sbuf, work):

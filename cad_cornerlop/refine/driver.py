@@ -11,13 +11,13 @@ import math
 import os
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .._gc import paused
 from ..engine.delaunay import build
 from ..errors import RefinementError, fmt_point
 from ..result import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
+from ..prcc.complex import lfs0
 from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
 from . import _curves, _kernel as K, _queues as Q
 from . import _state as S
@@ -264,8 +264,10 @@ def _with_arc_records(curves, acute, deg):
 
 def initial_ball_radius(pts, corners) -> np.ndarray:
     """d_0(p) = (sqrt 2 - 1) lfs_0(p) at the input points ``corners`` (steps 3-4): lfs_0 the
-    distance to the nearest other input point, as the kernel's ``lop_corners`` takes it."""
-    return BALL_PER_LFS0 * cKDTree(pts).query(pts[corners], 2)[0][:, 1]
+    distance to the nearest other input point (:func:`~cad_cornerlop.prcc.lfs0`).  The one
+    home of d_0 in Python; the kernel's ``_balls.lop_corners`` takes lfs_0 from D(P) and the
+    same constant ``BALL_PER_LFS0``."""
+    return BALL_PER_LFS0 * lfs0(pts, corners)
 
 
 def _ball_caps(pts, regmax, opts, ends, maxlen2, acute) -> np.ndarray:
