@@ -41,19 +41,24 @@ def push_tri(st, t, b):
 
 
 @njit(cache=True, inline="always")
+def _push_once(stack, queued, cnt, length, x):
+    """Push x on ``stack`` (its length in ``cnt[length]``) unless ``queued[x]`` says it is on it."""
+    if queued[x] == 0:
+        stack[cnt[length]] = x
+        cnt[length] += 1
+        queued[x] = 1
+
+
+@njit(cache=True, inline="always")
 def push_sub(st, s):
-    if st.sq[s] == 0:
-        st.qs[st.cnt[S.QS_LEN]] = s
-        st.cnt[S.QS_LEN] += 1
-        st.sq[s] = 1
+    """Queue subcurve s for rule 12 (at most once)."""
+    _push_once(st.qs, st.sq, st.cnt, S.QS_LEN, s)
 
 
 @njit(cache=True, inline="always")
 def push_ball(st, p):
-    if st.bq[p] == 0:
-        st.qb[st.cnt[S.QB_LEN]] = p
-        st.cnt[S.QB_LEN] += 1
-        st.bq[p] = 1
+    """Queue the ball of input point p for rule 11 (at most once)."""
+    _push_once(st.qb, st.bq, st.cnt, S.QB_LEN, p)
 
 
 @njit(cache=True, inline="always")
