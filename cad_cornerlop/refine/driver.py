@@ -182,33 +182,42 @@ _SMOOTH_CYCLES = 4
 SMOOTH_TARGET = 38.0
 
 
-def _smooth(st, acute, min_angle, sweeps):
-    """``sweeps`` sweeps of :func:`_smooth.smooth_sweep` over the free points. Returns the
-    triangle slots the sweeps rewrote (moved stars and flips), or None if a flip cascade fell
-    back to :func:`_smooth.repair_all` (any slot may have changed)."""
+def _sweeps(st, todo, sweeps, full, sweep):
+    """Up to ``sweeps`` calls of ``sweep(todo, keep, tmask) -> moved`` (a compiled sweep over the
+    points ``todo`` that records in ``keep[:moved]`` the ones it moved and in ``tmask`` the
+    triangle slots it rewrote; ``-moved - 1`` when a flip cascade outgrew its stack), until
+    nothing moves: the first ``full`` over ``todo``, the others over the points still moving.
+    Returns the rewritten slots, or None after a :func:`_smooth.repair_all` (any slot may have
+    changed)."""
     tmask = np.zeros(len(st.tri), np.bool_)
-    full = False
+    full_repair = False
+    keep = np.empty_like(todo)
+    for k in range(int(sweeps)):
+        moved = sweep(todo, keep, tmask)
+        if moved < 0:
+            repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
+                       int(st.cnt[S.NT]), tmask)
+            full_repair = True
+            moved = -moved - 1
+        if moved == 0:
+            break
+        if k >= full - 1:
+            todo = keep[:moved].copy()
+    return None if full_repair else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
+
+
+def _smooth(st, acute, min_angle, sweeps):
+    """``sweeps`` sweeps of :func:`_smooth.smooth_sweep` over the free points with a star
+    below the target (:func:`_sweeps`: two full sweeps, then the moving points)."""
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     sin2k = math.sin(math.radians(min_angle)) ** 2
     target = math.sin(math.radians(max(SMOOTH_TARGET, min_angle))) ** 2
     todo = candidates(st.xy, st.tri, st.treg, n_in, nv, int(st.cnt[S.NT]), target)
-    keep = np.empty_like(todo)
-    for k in range(int(sweeps)):
-        moved = smooth_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
-                             st.treg, st.tmax, st.bd2, balls, todo, keep, sin2k, target, 6,
-                             True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata,
-                             st.cmaxlen2, int(st.cnt[S.NC_REAL]), tmask)
-        if moved < 0:
-            repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
-                       int(st.cnt[S.NT]), tmask)
-            full = True
-            moved = -moved - 1
-        if moved == 0:
-            break
-        if k >= 1:  # after two full sweeps, only the points still moving
-            todo = keep[:moved].copy()
-    return None if full else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
+    return _sweeps(st, todo, sweeps, 2, lambda todo, keep, tmask: smooth_sweep(
+        st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.treg, st.tmax, st.bd2,
+        balls, todo, keep, sin2k, target, 6, True, st.sc, st.sta, st.stb, st.ckind, st.coff,
+        st.cdata, st.cmaxlen2, int(st.cnt[S.NC_REAL]), tmask))
 
 
 #: ODT sweeps over every Steiner point before the sweeps go over the moving ones only.
@@ -217,29 +226,15 @@ _ODT_FULL = 2
 
 def _odt(st, acute, min_angle, sweeps):
     """``sweeps`` sweeps of :func:`_odt.odt_sweep` (size-evening ODT steps) over every Steiner
-    point; returns the triangle slots they rewrote, or None after a :func:`_smooth.repair_all`."""
-    tmask = np.zeros(len(st.tri), np.bool_)
-    full = False
+    point (:func:`_sweeps`: ``_ODT_FULL`` full sweeps, then the moving points)."""
     balls = np.flatnonzero(acute & (st.bd2 > 0)).astype(np.int64)
     sin2k = math.sin(math.radians(min_angle)) ** 2
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     todo = np.arange(n_in, nv)  # (in the order of the triangles' slots, or in strips: slower)
-    keep = np.empty_like(todo)
-    for k in range(int(sweeps)):
-        moved = odt_sweep(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb,
-                          st.treg, st.tmax, st.bd2, balls, todo, sin2k, True, st.sc, st.sta,
-                          st.stb, st.ckind, st.coff, st.cdata, st.cmaxlen2,
-                          int(st.cnt[S.NC_REAL]), tmask, keep)
-        if moved < 0:
-            repair_all(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.tmax,
-                       int(st.cnt[S.NT]), tmask)
-            full = True
-            moved = -moved - 1
-        if moved == 0:
-            break
-        if k >= _ODT_FULL - 1:  # then only the points still moving
-            todo = keep[:moved].copy()
-    return None if full else np.flatnonzero(tmask[: int(st.cnt[S.NT])])
+    return _sweeps(st, todo, sweeps, _ODT_FULL, lambda todo, keep, tmask: odt_sweep(
+        st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.treg, st.tmax, st.bd2,
+        balls, todo, sin2k, True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata, st.cmaxlen2,
+        int(st.cnt[S.NC_REAL]), tmask, keep))
 
 
 def _with_arc_records(curves, acute, deg):
