@@ -29,10 +29,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import tempfile
 import time
 
 import numpy as np
+
+from .refine import gmsh_plate
 
 #: Candidates: name -> options on top of the "proven" preset (Algorithm 1 as analysed; no
 #: fallback) and max_area; "default" is the default preset as it stands.
@@ -128,41 +129,6 @@ def _outside_balls(m):
     return explain(m, np.arange(m.n_triangles)) < 0
 
 
-def gmsh_plate(face, h):
-    """gmsh's Frontal-Delaunay mesh of the face at edge length h: points, triangles, CPU s."""
-    import gmsh
-
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "plate.brep")
-        face.exportBrep(path)
-        gmsh.initialize()
-        try:
-            gmsh.option.setNumber("General.Terminal", 0)
-            gmsh.model.occ.importShapes(path)
-            gmsh.model.occ.synchronize()
-            gmsh.option.setNumber("Mesh.MeshSizeMin", h)
-            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-            gmsh.option.setNumber("Mesh.Algorithm", 6)
-            gmsh.option.setNumber("General.NumThreads", 1)
-            t = time.process_time()
-            gmsh.model.mesh.generate(2)
-            cpu = time.process_time() - t
-            tags, coords, _ = gmsh.model.mesh.getNodes()
-            types, _, nodes = gmsh.model.mesh.getElements(2)
-        finally:
-            gmsh.finalize()
-    xyz = coords.reshape(-1, 3)
-    index = np.empty(int(tags.max()) + 1, np.int64)
-    index[tags.astype(np.int64)] = np.arange(len(tags))
-    tri = index[nodes[list(types).index(2)].astype(np.int64)].reshape(-1, 3)
-    # the face may come back clockwise (its normal): scikit-fem wants counter-clockwise
-    p = xyz[tri]
-    cw = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-          - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])) < 0
-    tri[cw] = tri[cw][:, ::-1]
-    return xyz[:, :2].copy(), tri, cpu
-
-
 def _ours(sk, a, kw, repeat):
     import cad_cornerlop as cl
 
@@ -187,7 +153,7 @@ def run(n_target, names, repeat):
     h = math.sqrt(4.0 * a / math.sqrt(3.0))  # the equilateral triangle of area a
     for name in names:  # warm (compilation, cache loading): a coarse mesh each
         _ours(sk, 50 * a, CANDIDATES[name], 1)
-    gp, gt, g_cpu = gmsh_plate(face, h)
+    gp, gt, g_cpu = gmsh_plate(face, h)  # CPU seconds
     g_err = poisson_l2_error(gp, gt)
     g_eN = g_err * len(gt)
     g_us = 1e6 * g_cpu / len(gt)

@@ -251,9 +251,45 @@ def _plate():
             .push([(0.0, -0.5)]).slot(1.0, 0.3, mode="s").reset())
 
 
+def gmsh_plate(face, h, clock=time.process_time):
+    """gmsh's Frontal-Delaunay mesh (algorithm 6, one thread) of a CadQuery face at edge length
+    h: ``(points (n, 2), triangles (m, 3) counter-clockwise, seconds of mesh.generate by clock)``
+    (``bench quality`` takes CPU time, this file's gmsh row wall-clock time as ``_best`` does)."""
+    import gmsh
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "plate.brep")
+        face.exportBrep(path)
+        gmsh.initialize()
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.model.occ.importShapes(path)
+            gmsh.model.occ.synchronize()
+            gmsh.option.setNumber("Mesh.MeshSizeMin", h)
+            gmsh.option.setNumber("Mesh.MeshSizeMax", h)
+            gmsh.option.setNumber("Mesh.Algorithm", 6)
+            gmsh.option.setNumber("General.NumThreads", 1)
+            t = clock()
+            gmsh.model.mesh.generate(2)
+            seconds = clock() - t
+            tags, coords, _ = gmsh.model.mesh.getNodes()
+            types, _, nodes = gmsh.model.mesh.getElements(2)
+        finally:
+            gmsh.finalize()
+    xyz = coords.reshape(-1, 3)
+    index = np.empty(int(tags.max()) + 1, np.int64)
+    index[tags.astype(np.int64)] = np.arange(len(tags))
+    tri = index[nodes[list(types).index(2)].astype(np.int64)].reshape(-1, 3)
+    # the face may come back clockwise (its normal): scikit-fem wants counter-clockwise
+    p = xyz[tri]
+    cw = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+          - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])) < 0
+    tri[cw] = tri[cw][:, ::-1]
+    return xyz[:, :2].copy(), tri, seconds
+
+
 def bench_gmsh(repeat, n_target=1_000_000):
     import cadquery as cq
-    import gmsh
 
     import cad_cornerlop as cl
 
@@ -274,29 +310,8 @@ def bench_gmsh(repeat, n_target=1_000_000):
     # fewer points for the same bounds: one coarsening pass (removals and edge collapses)
     t_c, mc = _best(lambda: cl.mesh(sk, "proven", max_area=a, coarsen=1), repeat)
 
-    with tempfile.TemporaryDirectory() as tmp:
-        path = os.path.join(tmp, "plate.brep")
-        face.exportBrep(path)
-        gmsh.initialize()
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.occ.importShapes(path)
-        gmsh.model.occ.synchronize()
-        h = math.sqrt(4.0 * a / math.sqrt(3.0))  # equilateral triangles of area a
-        gmsh.option.setNumber("Mesh.MeshSizeMin", h)
-        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-        gmsh.option.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay
-        gmsh.option.setNumber("General.NumThreads", 1)
-        t = time.perf_counter()
-        gmsh.model.mesh.generate(2)
-        t_gmsh = time.perf_counter() - t
-        _, coords, _ = gmsh.model.mesh.getNodes()
-        types, _, nodes = gmsh.model.mesh.getElements(2)
-        xyz = coords.reshape(-1, 3)
-        tags, _, _ = gmsh.model.mesh.getNodes()
-        index = np.empty(int(tags.max()) + 1, int)
-        index[tags.astype(int)] = np.arange(len(tags))
-        tri = index[nodes[list(types).index(2)].astype(int)].reshape(-1, 3)
-        gmsh.finalize()
+    h = math.sqrt(4.0 * a / math.sqrt(3.0))  # equilateral triangles of area a
+    xy, tri, t_gmsh = gmsh_plate(face, h, time.perf_counter)
     print(f"\n== CAD plate with arcs, ~{n_target:.0e} triangles ==")
     print(f"ours  {t_ours:7.3f} s  {m.n_triangles:9d} triangles  {1e6 * t_ours / m.n_triangles:6.3f} us/tri  "
           f"min angle {m.angles().min():.2f}  (proven: Algorithm 1)")
@@ -310,7 +325,7 @@ def bench_gmsh(repeat, n_target=1_000_000):
           f"min angle {mc.angles().min():.2f}  (coarsen=1: {1 - mc.n_triangles / m.n_triangles:.1%} fewer "
           f"triangles than proven, {t_c / t_ours:.1f}x its time)")
     print(f"gmsh  {t_gmsh:7.3f} s  {len(tri):9d} triangles  {1e6 * t_gmsh / len(tri):6.3f} us/tri  "
-          f"min angle {_min_angle(xyz, tri):.2f}")
+          f"min angle {_min_angle(xy, tri):.2f}")
     per = (t_gmsh / len(tri)) / (t_ours / m.n_triangles)
     per_d = (t_gmsh / len(tri)) / (t_d / md.n_triangles)
     per_q = (t_gmsh / len(tri)) / (t_q / mq.n_triangles)
