@@ -55,6 +55,19 @@ def _grid(lo, hi, x0, y0, h, nx, ny):
     return start, box
 
 
+@njit(cache=True, inline="always")
+def _append(out, k, a, b):
+    """``out`` with row k set to (a, b): ``out (cap, 2) int64`` itself, or a copy of twice the
+    rows when it is full."""
+    if k == out.shape[0]:
+        grown = np.empty((2 * k, 2), np.int64)
+        grown[:k] = out
+        out = grown
+    out[k, 0] = a
+    out[k, 1] = b
+    return out
+
+
 @njit(cache=True)
 def _pairs(lo, hi, x0, y0, h, nx, ny, start, box):
     out = np.empty((max(16, 4 * lo.shape[0]), 2), np.int64)
@@ -71,12 +84,7 @@ def _pairs(lo, hi, x0, y0, h, nx, ny, start, box):
                 if (_cell(max(lo[a, 0], lo[b, 0]), x0, h, nx) != ci
                         or _cell(max(lo[a, 1], lo[b, 1]), y0, h, ny) != cj):
                     continue  # another cell reports this pair
-                if k == out.shape[0]:
-                    grown = np.empty((2 * k, 2), np.int64)
-                    grown[:k] = out
-                    out = grown
-                out[k, 0] = a
-                out[k, 1] = b
+                out = _append(out, k, a, b)
                 k += 1
     return out[:k]
 
@@ -91,12 +99,7 @@ def _points_in(px, lo, hi, x0, y0, h, nx, ny, start, box):
         for q in range(start[c], start[c + 1]):
             b = box[q]
             if lo[b, 0] <= x <= hi[b, 0] and lo[b, 1] <= y <= hi[b, 1]:
-                if k == out.shape[0]:
-                    grown = np.empty((2 * k, 2), np.int64)
-                    grown[:k] = out
-                    out = grown
-                out[k, 0] = p
-                out[k, 1] = b
+                out = _append(out, k, p, b)
                 k += 1
     return out[:k]
 
