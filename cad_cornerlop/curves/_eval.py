@@ -168,23 +168,25 @@ def _eval(kind, data, o, t, work):
     return _eval_conic(kind, data, o, t)
 
 
+@njit(cache=True, inline="always")
+def _eval_once(kind, data, o, t):
+    """:func:`_eval` for one parameter: a spline's scratch made here (none for the others)."""
+    if kind == NURBS:
+        return _eval_nurbs(data, o, t, _nurbs_work(data, o))
+    return _eval_conic(kind, data, o, t)
+
+
 @njit(cache=True)
 def curve_point(kind, data, o, t):
     """The point (x, y) of packed curve ``(kind, data[o:])`` at parameter ``t``."""
-    if kind == NURBS:
-        x, y, _, _ = _eval_nurbs(data, o, t, _nurbs_work(data, o))
-    else:
-        x, y, _, _ = _eval_conic(kind, data, o, t)
+    x, y, _, _ = _eval_once(kind, data, o, t)
     return x, y
 
 
 @njit(cache=True)
 def curve_tangent(kind, data, o, t):
     """The derivative dP/dt (dx, dy) of packed curve ``(kind, data[o:])`` at ``t``."""
-    if kind == NURBS:
-        _, _, dx, dy = _eval_nurbs(data, o, t, _nurbs_work(data, o))
-    else:
-        _, _, dx, dy = _eval_conic(kind, data, o, t)
+    _, _, dx, dy = _eval_once(kind, data, o, t)
     return dx, dy
 
 
@@ -214,13 +216,19 @@ def curve_points(kind, data, o, ts, derivative):
     work = _work_for(kind, data, o)
     for i in range(ts.shape[0]):
         x, y, dx, dy = _eval(kind, data, o, ts[i], work)
-        if derivative:
-            out[i, 0] = dx
-            out[i, 1] = dy
-        else:
-            out[i, 0] = x
-            out[i, 1] = y
+        put_point(out, i, x, y, dx, dy, derivative)
     return out
+
+
+@njit(cache=True, inline="always")
+def put_point(out, i, x, y, dx, dy, derivative):
+    """Row i of ``out (k, 2)``: the derivative (dx, dy) when ``derivative``, else the point."""
+    if derivative:
+        out[i, 0] = dx
+        out[i, 1] = dy
+    else:
+        out[i, 0] = x
+        out[i, 1] = y
 
 
 # --------------------------------------------------------------------------- root solving

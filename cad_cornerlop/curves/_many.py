@@ -28,12 +28,7 @@ def points_at(kind, off, data, curve, ts, derivative):
             work = _eval._nurbs_work(data, o)  # written before it is read); none for the others
             last = c
         x, y, dx, dy = _eval._eval(kind[c], data, o, ts[i], work)
-        if derivative:
-            out[i, 0] = dx
-            out[i, 1] = dy
-        else:
-            out[i, 0] = x
-            out[i, 1] = y
+        _eval.put_point(out, i, x, y, dx, dy, derivative)
     return out
 
 
