@@ -24,8 +24,8 @@ from numba import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from ._construct import sin2_min_angle
-from ._curves import PYTHON_KIND, point
-from ._smooth import (_AREA_MARGIN, _gather_star, _in_ball, _repair, _repair_star,
+from ._curves import point
+from ._smooth import (_AREA_MARGIN, _curve_star, _gather_star, _in_ball, _repair, _repair_star,
                       _slide_valid, _star_q)
 from ._topo import vindex
 
@@ -118,30 +118,12 @@ def _slide_even(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tma
                 amax, stack, tmask):
     """Move curve point v toward the parameter midpoint of its neighbours on the curve (full
     step, else half): 1 if it moved, -1 if it moved and the flips outgrew their stack."""
-    r1 = vinc[v]
-    r2 = inext[r1]
-    if r2 < 0 or inext[r2] >= 0:
-        return 0  # an end of several curves
-    if (r1 & 1) == 1:
-        s_in, s_out = r1 >> 1, r2 >> 1
-    else:
-        s_in, s_out = r2 >> 1, r1 >> 1
-    if sb[s_in] != v or sa[s_out] != v:
-        return 0
-    c = sc[s_in]
-    if sc[s_out] != c or c < 0 or c >= nc_real or ckind[c] == PYTHON_KIND:
+    n, c, s_in, s_out, hp, hq = _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax,
+                                            ckind, nc_real, v, link, star, outer, dom, amax)
+    if n == 0:
         return 0
     a = sa[s_in]
     b = sb[s_out]
-    n = _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, False)
-    if n == 0:
-        return 0
-    hp = -1
-    hq = -1
-    for i in range(n):
-        if link[i] < 0:
-            hp = link[i - 1] if i > 0 else link[n - 1]
-            hq = link[i + 1]
     ox, oy = xy[v, 0], xy[v, 1]
     if _in_ball(xy, balls, bd2, ox, oy, 9.0):
         return 0

@@ -289,36 +289,50 @@ def _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, 
     return _repair(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, top, tmask)
 
 
+@njit(cache=True, inline="always")
+def _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax, ckind, nc_real, v, link, star,
+                outer, dom, amax):
+    """The star of a curve point v that may slide along its curve (:func:`_slide`,
+    ``_odt._slide_even``): ``(n, c, s_in, s_out, hp, hq)``, the star's size (0: v may not
+    slide: an end of several curves or of a curve, a pseudo-input arc or a Python curve, or
+    no star), the curve, the subcurves ending and starting at v, and on the hull the hull
+    neighbours before and after the ghost vertex (CCW; else -1).  Inlined: no call and no
+    reference counts in the sweeps."""
+    r1 = vinc[v]
+    r2 = inext[r1]
+    if r2 < 0 or inext[r2] >= 0:
+        return 0, -1, -1, -1, -1, -1  # an end of several curves
+    if (r1 & 1) == 1:
+        s_in, s_out = r1 >> 1, r2 >> 1
+    else:
+        s_in, s_out = r2 >> 1, r1 >> 1
+    if sb[s_in] != v or sa[s_out] != v:
+        return 0, -1, -1, -1, -1, -1
+    c = sc[s_in]
+    if sc[s_out] != c or c < 0 or c >= nc_real or ckind[c] == PYTHON_KIND:
+        return 0, -1, -1, -1, -1, -1
+    n = _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, False)
+    hp = -1
+    hq = -1
+    for i in range(n):
+        if link[i] < 0:
+            hp = link[i - 1] if i > 0 else link[n - 1]
+            hq = link[i + 1]
+    return n, c, s_in, s_out, hp, hq
+
+
 @njit(cache=True)
 def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd2, balls, ckind,
            coff, cdata, cmaxlen2, nc_real, v, sin2_kappa, target_q, iters, link, star, outer, dom,
            amax, stack, tmask):
     """Move curve point v along its curve, between its neighbours on it: 1 if it moved, -1 if
     it moved and the flips outgrew their stack (:func:`repair_all` must follow), else 0."""
-    r1 = vinc[v]
-    r2 = inext[r1]
-    if r2 < 0 or inext[r2] >= 0:
-        return 0  # an end of several curves
-    if (r1 & 1) == 1:
-        s_in, s_out = r1 >> 1, r2 >> 1
-    else:
-        s_in, s_out = r2 >> 1, r1 >> 1
-    if sb[s_in] != v or sa[s_out] != v:
-        return 0
-    c = sc[s_in]
-    if sc[s_out] != c or c < 0 or c >= nc_real or ckind[c] == PYTHON_KIND:
+    n, c, s_in, s_out, hp, hq = _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax,
+                                            ckind, nc_real, v, link, star, outer, dom, amax)
+    if n == 0:
         return 0
     a = sa[s_in]
     b = sb[s_out]
-    n = _gather_star(tri, nbr, vtri, treg, tmax, v, link, star, outer, dom, amax, False)
-    if n == 0:
-        return 0
-    hp = -1  # on the hull: the hull neighbours, before and after the ghost vertex (CCW)
-    hq = -1
-    for i in range(n):
-        if link[i] < 0:
-            hp = link[i - 1] if i > 0 else link[n - 1]
-            hq = link[i + 1]
     ox, oy = xy[v, 0], xy[v, 1]
     cur = _star_q(xy, link, dom, n, ox, oy)
     if cur >= target_q or cur < sin2_kappa or _in_ball(xy, balls, bd2, ox, oy, 9.0):
