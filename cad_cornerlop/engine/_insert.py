@@ -428,7 +428,8 @@ def build_flips(xy, order, a, b, c, tri, nbr, vtri, same):
             m = 0 if (mask & 1) == 0 else (1 if (mask & 2) == 0 else 2)
             same[v] = tri[t, m]
             continue
-        # --- Lawson flips (see _legalize)
+        # --- Lawson flips: a copy of _legalize's loop (x, y for vx, vy), fused by hand like the
+        # walk above; a call here cost a third of the run time (see the docstring)
         while sp > 0:
             sp -= 1
             f = stack[sp]

@@ -518,6 +518,11 @@ def _sign_as_float(v):
     return 1.0 if v > 0.0 else (-1.0 if v < 0.0 else 0.0)
 
 
+# The three exact-stage dispatchers below are one pattern, written once per predicate: NaN for
+# non-finite input, stage 2 inside the window, stage 2 on inputs scaled by 2**s, else stage 3.
+# A shared one would take the expansion as a function argument over a coordinate tuple of the
+# predicate's arity (6, 6, 8); numba compiles such a function anew per argument function, so
+# it would still be three compiled copies, behind one more call on the exact path.
 @njit(cache=True)
 def _orient2d_exact(ax, ay, bx, by, cx, cy):
     coords = (ax, ay, bx, by, cx, cy)
