@@ -95,13 +95,10 @@ def _nurbs_work(data, o):
     return np.empty(3 * (int(data[o]) + 1))
 
 
-@njit(cache=True)
-def _eval_nurbs(data, o, t, work):
-    """De Boor on homogeneous coordinates (w x, w y, w): point and derivative at ``t``.
-
-    At a knot this is the span the knot starts (the right-sided derivative); see
-    ``_eval_nurbs_span`` for the evaluation itself.
-    """
+@njit(cache=True, inline="always")
+def _nurbs_clamp(data, o, t):
+    """``(degree p, pole count n, knot offset ko, t)`` of the spline record at ``data[o:]``,
+    with t clamped to its domain ``[knot p, knot n]``."""
     p = int(data[o])
     n = int(data[o + 1])
     ko = o + 3
@@ -109,6 +106,17 @@ def _eval_nurbs(data, o, t, work):
         t = data[ko + p]
     elif t > data[ko + n]:
         t = data[ko + n]
+    return p, n, ko, t
+
+
+@njit(cache=True)
+def _eval_nurbs(data, o, t, work):
+    """De Boor on homogeneous coordinates (w x, w y, w): point and derivative at ``t``.
+
+    At a knot this is the span the knot starts (the right-sided derivative); see
+    ``_eval_nurbs_span`` for the evaluation itself.
+    """
+    p, n, ko, t = _nurbs_clamp(data, o, t)
     return _eval_nurbs_span(data, o, t, _find_span(data, ko, n, p, t), work)
 
 
@@ -195,13 +203,7 @@ def curve_tangent_left(kind, data, o, t):
     """The left-sided derivative dP/dt (t -> t^-) of a packed curve: at a knot of a NURBS, the
     derivative of the span that ends there (``curve_tangent`` takes the span that starts there)."""
     if kind == NURBS:
-        p = int(data[o])
-        n = int(data[o + 1])
-        ko = o + 3
-        if t < data[ko + p]:
-            t = data[ko + p]
-        elif t > data[ko + n]:
-            t = data[ko + n]
+        p, n, ko, t = _nurbs_clamp(data, o, t)
         k = _find_span_left(data, ko, n, p, t)
         _, _, dx, dy = _eval_nurbs_span(data, o, t, k, _nurbs_work(data, o))
     else:
