@@ -817,7 +817,7 @@ def _split_at_points(pts, ptol, curves, ends):
     ``gap`` how far a point is from the curve it cuts (lines go through it exactly)."""
     import shapely
 
-    from .._prcc_validate import closest_to_point
+    from ..prcc.validate import closest_to_point
 
     fill_bboxes(curves)  # the arcs' boxes in bulk (kept: the complex asks for them again)
     is_line = np.array([isinstance(c, Line) for c in curves], dtype=bool)
@@ -864,8 +864,8 @@ def _split_at_points(pts, ptol, curves, ends):
 
 def _curve_ends(curves):
     """``(n, 2, 2)``: each curve's ``point(t0)``, ``point(t1)``; packed curves and lines in bulk
-    (:func:`~cad_cornerlop._prcc_validate.endpoints`, the same numbers), the others one by one."""
-    from .._prcc_validate import endpoints
+    (:func:`~cad_cornerlop.prcc.validate.endpoints`, the same numbers), the others one by one."""
+    from ..prcc.validate import endpoints
     from ..curves._many import packable
 
     is_line = np.array([isinstance(c, Line) for c in curves], dtype=bool)
@@ -939,7 +939,7 @@ def _place_point(v, members, curves):
 
 def _foot(curve, end, p):
     """``(distance, t)``: the parameter near the curve's ``end`` (0: t0, 1: t1) nearest ``p``."""
-    from .._prcc_validate import closest_to_point
+    from ..prcc.validate import closest_to_point
 
     t_end = curve.t1 if end else curve.t0
     span = curve.t1 - curve.t0
@@ -1053,7 +1053,7 @@ def _runs_along(c, r, ce, re_):
     """Whether curve ``c`` (end clusters ``ce``) runs the same way as the coincident ``r``."""
     if ce[0] != ce[1]:
         return ce == re_
-    from .._prcc_validate import closest_to_point
+    from ..prcc.validate import closest_to_point
 
     s = [closest_to_point(r, r.t0, r.t1, c.point(c.t0 + f * (c.t1 - c.t0)))[1] for f in (0.25, 0.5)]
     return s[0] < s[1]
