@@ -99,10 +99,19 @@ def _swallowing(kind):
     return cmd
 
 
+@pytest.fixture
+def foreground_sigint():
+    """SIGINT as Python sets it up in a terminal's foreground job (the suite may run in a
+    background job, where SIGINT is ignored, or after a library reset it), handed back after."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
 @pytest.mark.parametrize("kind", [ImportError, RuntimeError, None])
-def test_ctrl_c_a_library_swallowed_is_still_an_interrupt(tmp_path, monkeypatch, capsys, kind):
+def test_ctrl_c_a_library_swallowed_is_still_an_interrupt(tmp_path, monkeypatch, capsys, kind,
+                                                          foreground_sigint):
     out = tmp_path / "x.msh"
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     monkeypatch.setattr(cli, "cmd_mesh", _swallowing(kind))
     assert cli.main(["mesh", "in.poly", "-o", str(out)]) == 130
     assert capsys.readouterr().err == "cornerlop: interrupted\n"
