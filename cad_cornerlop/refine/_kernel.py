@@ -110,10 +110,7 @@ def run(st, sbuf, work, margin, optimal):
             return ARC_STEP
         if st.cnt[S.QT_LEN] > 0:  # rule 13, in its own tight loop
             st.cnt[S.LAST_KIND] = DOING_TRI
-            code, s, t = tri_phase(st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa,
-                                   st.sb, st.treg, st.tmax, st.tq, st.mark, st.cav, st.newt,
-                                   st.qe, st.qn, st.qeb, st.qhead, st.bd2, st.hgrid, st.hpar, st.regmax,
-                                   st.cnt, st.par, margin, st.skipped, optimal)
+            code, s, t = tri_phase(st, margin, optimal)
             if code == ENCROACH:
                 # step 26: SPLITCURVE(s) with no z (Assumption 1(2)); t goes back in the queue
                 # (np.int64(-1): a literal -1 would compile split_curve's call tree again)

@@ -24,9 +24,7 @@ from numba import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from ._construct import sin2_min_angle
-from ._curves import point
-from ._smooth import (_AREA_MARGIN, _curve_star, _gather_star, _in_ball, _repair, _repair_star,
-                      _slide_valid, _star_q)
+from ._smooth import _AREA_MARGIN, _gather_star, _in_ball, _repair, _slide
 from ._topo import vindex
 
 
@@ -113,45 +111,7 @@ def _repair_moved(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, ou
 
 
 @njit(cache=True)
-def _slide_even(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd2, balls,
-                ckind, coff, cdata, cmaxlen2, nc_real, v, sin2_floor, link, star, outer, dom,
-                amax, stack, tmask):
-    """Move curve point v toward the parameter midpoint of its neighbours on the curve (full
-    step, else half): 1 if it moved, -1 if it moved and the flips outgrew their stack."""
-    n, c, s_in, s_out, hp, hq = _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax,
-                                            ckind, nc_real, v, link, star, outer, dom, amax)
-    if n == 0:
-        return 0
-    a = sa[s_in]
-    b = sb[s_out]
-    ox, oy = xy[v, 0], xy[v, 1]
-    if _in_ball(xy, balls, bd2, ox, oy, 9.0):
-        return 0
-    cur = _star_q(xy, link, dom, n, ox, oy)
-    floor = min(cur, sin2_floor)
-    tv = stb[s_in]
-    tm = 0.5 * (sta[s_in] + stb[s_out])
-    for f in (1.0, 0.5):
-        tt = tv + f * (tm - tv)
-        x, y = point(ckind, cdata, coff, c, tt)
-        q = _star_q(xy, link, dom, n, x, y, floor)
-        if q > floor and _slide_valid(xy, vinc, inext, sa, sb, link, outer, dom, amax, n, x, y,
-                                      a, b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
-            xy[v, 0] = x
-            xy[v, 1] = y
-            stb[s_in] = tt
-            sta[s_out] = tt
-            if _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, v,
-                            tmask) < 0:
-                return -1
-            return 1
-    return 0
-
-
-@njit(cache=True)
-def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, todo,
-              sin2_floor, slide, sc, sta, stb, ckind, coff, cdata, cmaxlen2, nc_real, tmask,
-              keep):
+def odt_sweep(st, balls, todo, sin2_floor, slide, tmask, keep):
     """One Gauss-Seidel sweep of ODT steps over the Steiner points ``todo`` (see the module
     docstring); with ``slide``, points inside a curve even their curve edges. A free point
     whose ODT step is shorter than 1/100 of its shortest spoke stays. The points that moved go
@@ -171,6 +131,9 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
     new position is not above kappa, and only the failing star edges on the flip stack
     (:func:`_repair_moved`) made it 0.63-0.76 s, with bit-identical results (points,
     triangles, neighbours on the plate at 16k, 160k and 1.58M triangles)."""
+    xy, tri, nbr, vtri, vinc, inext, sa, sb = (st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext,
+                                               st.sa, st.sb)
+    treg, tmax, bd2 = st.treg, st.tmax, st.bd2
     link = np.empty(64, np.int64)
     star = np.empty(64, np.int64)
     outer = np.empty(64, np.int64)
@@ -187,9 +150,8 @@ def odt_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, t
             continue  # removed by coarsening
         if vinc[v] >= 0:
             if slide:
-                res = _slide_even(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg,
-                                  tmax, bd2, balls, ckind, coff, cdata, cmaxlen2, nc_real, v,
-                                  sin2_floor, link, star, outer, dom, amax, stack, tmask)
+                res = _slide(st, balls, v, sin2_floor, 0.0, 0, True, link, star, outer, dom, amax,
+                             stack, tmask)
                 if res != 0:
                     keep[moved] = v
                     moved += 1

@@ -23,6 +23,7 @@ from numba import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from ._construct import sin2_min_angle
+from . import _state as S
 from ._curves import PYTHON_KIND, point
 from ._topo import find_sub, vindex
 
@@ -292,9 +293,8 @@ def _repair_star(xy, tri, nbr, vtri, vinc, inext, sa, sb, tmax, stack, star, n, 
 @njit(cache=True, inline="always")
 def _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax, ckind, nc_real, v, link, star,
                 outer, dom, amax):
-    """The star of a curve point v that may slide along its curve (:func:`_slide`,
-    ``_odt._slide_even``): ``(n, c, s_in, s_out, hp, hq)``, the star's size (0: v may not
-    slide: an end of several curves or of a curve, a pseudo-input arc or a Python curve, or
+    """The star of a curve point v that may slide along its curve (:func:`_slide`):
+    ``(n, c, s_in, s_out, hp, hq)``, the star's size (0: v may not slide: an end of several curves or of a curve, a pseudo-input arc or a Python curve, or
     no star), the curve, the subcurves ending and starting at v, and on the hull the hull
     neighbours before and after the ghost vertex (CCW; else -1).  Inlined: no call and no
     reference counts in the sweeps."""
@@ -322,11 +322,23 @@ def _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax, ckind, nc_r
 
 
 @njit(cache=True)
-def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd2, balls, ckind,
-           coff, cdata, cmaxlen2, nc_real, v, sin2_kappa, target_q, iters, link, star, outer, dom,
-           amax, stack, tmask):
+def _slide(st, balls, v, sin2_kappa, target_q, iters, even, link, star, outer, dom, amax, stack,
+           tmask):
     """Move curve point v along its curve, between its neighbours on it: 1 if it moved, -1 if
-    it moved and the flips outgrew their stack (:func:`repair_all` must follow), else 0."""
+    it moved and the flips outgrew their stack (:func:`repair_all` must follow), else 0.
+
+    Smoothing (``even`` False): only a star whose smallest angle is in [kappa, target) moves;
+    toward the parameter midpoint of its neighbours (the full step, a half, a quarter), then a
+    compass search of ``iters`` steps, to the best star better than the current one. ODT's
+    evening (``even`` True, ``sin2_kappa`` its floor, ``iters`` 0): the full step to the
+    midpoint, else half, the first whose star beats min(current, floor).
+    (Called per curve point with the state tuple: its reference counts are paid on the curve
+    points only, a few per cent of the sweep's points.)"""
+    xy, tri, nbr, vtri, vinc, inext, sa, sb = (st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext,
+                                               st.sa, st.sb)
+    sc, sta, stb, treg, tmax, bd2 = st.sc, st.sta, st.stb, st.treg, st.tmax, st.bd2
+    ckind, coff, cdata, cmaxlen2 = st.ckind, st.coff, st.cdata, st.cmaxlen2
+    nc_real = st.cnt[S.NC_REAL]
     n, c, s_in, s_out, hp, hq = _curve_star(tri, nbr, vtri, vinc, inext, sa, sb, sc, treg, tmax,
                                             ckind, nc_real, v, link, star, outer, dom, amax)
     if n == 0:
@@ -335,15 +347,19 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
     b = sb[s_out]
     ox, oy = xy[v, 0], xy[v, 1]
     cur = _star_q(xy, link, dom, n, ox, oy)
-    if cur >= target_q or cur < sin2_kappa or _in_ball(xy, balls, bd2, ox, oy, 9.0):
+    if not even and (cur >= target_q or cur < sin2_kappa):
         return 0
+    if _in_ball(xy, balls, bd2, ox, oy, 9.0):
+        return 0
+    best = min(cur, sin2_kappa) if even else cur
     ta = sta[s_in]
     tv = stb[s_in]
     tb = stb[s_out]
-    best = cur
     bt = tv
+    found = False
     tm = 0.5 * (ta + tb)
-    for f in (1.0, 0.5, 0.25):  # toward the parameter midpoint, then a compass search
+    f = 1.0
+    for _ in range(2 if even else 3):  # toward the parameter midpoint, then a compass search
         tt = tv + f * (tm - tv)
         x, y = point(ckind, cdata, coff, c, tt)
         qq = _star_q(xy, link, dom, n, x, y, best)
@@ -351,7 +367,9 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
                                       b, s_in, s_out, cmaxlen2[c], balls, bd2, hp, hq):
             best = qq
             bt = tt
+            found = True
             break
+        f *= 0.5
     step = 0.1 * min(tv - ta, tb - tv)
     for _ in range(iters):
         if best >= target_q:
@@ -369,9 +387,10 @@ def _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax, bd
                 best = qq
                 bt = tt
                 improved = True
+                found = True
         if not improved:
             step *= 0.5
-    if not best > cur:
+    if not found:
         return 0
     x, y = point(ckind, cdata, coff, c, bt)
     xy[v, 0] = x
@@ -402,9 +421,7 @@ def candidates(xy, tri, treg, n_in, nv, nt, target_q):
 
 
 @njit(cache=True)
-def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls, todo, keep,
-                 sin2_kappa, target_q, iters, slide, sc, sta, stb, ckind, coff, cdata, cmaxlen2,
-                 nc_real, tmask):
+def smooth_sweep(st, balls, todo, keep, sin2_kappa, target_q, iters, slide, tmask):
     """One Gauss-Seidel sweep over the points ``todo`` (from :func:`candidates`): free points,
     and with ``slide`` points inside a curve, which move along it. The points that moved go to
     ``keep[:moved]`` (the next sweep's list: the others are at the target or stuck), every
@@ -412,6 +429,9 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
     how many moved, as ``-moved - 1``
     if a flip cascade outgrew its stack (then :func:`repair_all` must run before anything
     else uses the triangulation)."""
+    xy, tri, nbr, vtri, vinc, inext, sa, sb = (st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext,
+                                               st.sa, st.sb)
+    treg, tmax, bd2 = st.treg, st.tmax, st.bd2
     link = np.empty(64, np.int64)
     star = np.empty(64, np.int64)
     outer = np.empty(64, np.int64)
@@ -424,10 +444,8 @@ def smooth_sweep(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, bd2, balls
         v = todo[iv]
         if vinc[v] >= 0:
             if slide:
-                res = _slide(xy, tri, nbr, vtri, vinc, inext, sa, sb, sc, sta, stb, treg, tmax,
-                                bd2, balls, ckind, coff, cdata, cmaxlen2, nc_real, v,
-                                sin2_kappa, target_q, iters, link, star, outer, dom, amax, stack,
-                                tmask)
+                res = _slide(st, balls, v, sin2_kappa, target_q, iters, False, link, star, outer,
+                             dom, amax, stack, tmask)
                 if res != 0:
                     keep[moved] = v
                     moved += 1

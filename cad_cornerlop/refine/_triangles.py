@@ -1,9 +1,10 @@
 """Rule 13 (SPLITTRI) in one tight compiled loop: the hot path of the refinement.
 
 Most of a mesh's points are triangle Steiner points, so this loop is written flat over plain
-arrays: no state tuple, no calls but the engine's point location / cavity / fill and scalar
-helpers. (Passing the 37-array state tuple to a helper costs an atomic reference-count update
-per array and call, which used to dominate the run time.)
+arrays: it takes the state tuple once, unpacks it at the top, and inside calls nothing but the
+engine's point location / cavity / fill and scalar helpers. (Passing the 37-array state tuple
+to a helper costs an atomic reference-count update per array and call, which used to dominate
+the run time when it happened per point; once per call of tri_phase it is free.)
 
 The loop leaves as soon as anything but a triangle needs attention: a subcurve the Steiner
 point would encroach (step 25: the caller splits it, step 26), the arrays nearly full, the
@@ -115,8 +116,7 @@ def _skinny(ax, ay, bx, by, cx, cy, sin2):
 
 
 @njit(cache=True, no_cpython_wrapper=True)
-def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav, newt, qe,
-              qn, qeb, qhead, bd2, hgrid, hpar, regmax, cnt, par, margin, skipped, optimal):
+def tri_phase(st, margin, optimal):
     """Pop bad triangles (lowest bucket first) and insert their Steiner points.
 
     ``optimal`` is None, or True for ``steiner="optimal"``: with None numba prunes the branch
@@ -126,6 +126,15 @@ def tri_phase(xy, tri, nbr, vtri, vinc, inext, sa, sb, treg, tmax, tq, mark, cav
     Returns ``(code, s, t)``: EMPTY, STOP, or ENCROACH with the subcurve s to split for the
     (still queued-worthy) triangle t.
     """
+    # The state once, unpacked here: the loop below sees plain arrays, as it did when they were
+    # 26 arguments. Measured against the 26-argument version (the square with the 256-gon hole
+    # at max_area 1e-6, CPU best of 5, five alternating rounds, the same meshes): median 0.93 s
+    # against 0.97 s, within this machine's noise.
+    xy, tri, nbr, vtri, vinc, inext, sa, sb = (st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext,
+                                               st.sa, st.sb)
+    treg, tmax, tq, mark, cav, newt = st.treg, st.tmax, st.tq, st.mark, st.cav, st.newt
+    qe, qn, qeb, qhead, skipped = st.qe, st.qn, st.qeb, st.qhead, st.skipped
+    bd2, hgrid, hpar, regmax, cnt, par = st.bd2, st.hgrid, st.hpar, st.regmax, st.cnt, st.par
     cap_v = xy.shape[0]
     cap_t = tri.shape[0]
     sin2 = par[S.SIN_KAPPA] ** 2

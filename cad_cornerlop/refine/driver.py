@@ -215,9 +215,7 @@ def _smooth(st, acute, min_angle, sweeps):
     target = math.sin(math.radians(max(SMOOTH_TARGET, min_angle))) ** 2
     todo = candidates(st.xy, st.tri, st.treg, n_in, nv, int(st.cnt[S.NT]), target)
     return _sweeps(st, todo, sweeps, 2, lambda todo, keep, tmask: smooth_sweep(
-        st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.treg, st.tmax, st.bd2,
-        balls, todo, keep, sin2k, target, 6, True, st.sc, st.sta, st.stb, st.ckind, st.coff,
-        st.cdata, st.cmaxlen2, int(st.cnt[S.NC_REAL]), tmask))
+        st, balls, todo, keep, sin2k, target, 6, True, tmask))
 
 
 #: ODT sweeps over every Steiner point before the sweeps go over the moving ones only.
@@ -232,9 +230,7 @@ def _odt(st, acute, min_angle, sweeps):
     n_in, nv = int(st.cnt[S.N_IN]), int(st.cnt[S.NV])
     todo = np.arange(n_in, nv)  # (in the order of the triangles' slots, or in strips: slower)
     return _sweeps(st, todo, sweeps, _ODT_FULL, lambda todo, keep, tmask: odt_sweep(
-        st.xy, st.tri, st.nbr, st.vtri, st.vinc, st.inext, st.sa, st.sb, st.treg, st.tmax, st.bd2,
-        balls, todo, sin2k, True, st.sc, st.sta, st.stb, st.ckind, st.coff, st.cdata, st.cmaxlen2,
-        int(st.cnt[S.NC_REAL]), tmask, keep))
+        st, balls, todo, sin2k, True, tmask, keep))
 
 
 def _with_arc_records(curves, acute, deg):
