@@ -30,6 +30,13 @@ PROVEN_MIN_ANGLE = math.degrees(math.asin(1.0 / (2.0 * math.sqrt(2.0))))
 #: Default chordal tolerance, relative to the model size (``Options.max_deflection``).
 DEFLECTION_REL = 1e-3
 
+#: Default chordal tolerance on the curves of a face, relative to its area over its boundary
+#: length (``Options.max_deflection``): a chord of sagitta s cuts at most 0.67 c s off its curve
+#: (a circular arc's segment over c s: 2/3 when flat, 0.669 at the tau bound), so the chords of
+#: a face take at most 0.67 x 1e-2 of its area. The model-size bound alone let a small or thin
+#: face of a multi-face sketch lose up to 14% of its area (the stress test's slivers).
+FACE_DEFLECTION_REL = 1e-2
+
 #: Bytes per mesh point at the peak: the arrays ``refine._state.allocate`` makes come to 440
 #: per point of capacity (32 for the point, 2 x 168 for its two triangles: vertices,
 #: neighbours, region, bound, queues and scratch; 72 for curve segments when there are as many
@@ -129,14 +136,18 @@ class Options:
     max_deflection: float | None = _opt(
         None,
         "Chordal tolerance: the largest distance between a boundary edge and its curve (as OCC's "
-        "and gmsh's meshers have). None is :data:`DEFLECTION_REL` times the model size (its "
-        "bounding-box diagonal), which keeps the area a curved face loses to its chords well "
-        "under 1%; ``math.inf`` leaves the curves to tau and the quality rules alone. Enforced "
+        "and gmsh's meshers have). None is, on each curve, the smaller of "
+        ":data:`DEFLECTION_REL` times the model size (its bounding-box diagonal) and "
+        ":data:`FACE_DEFLECTION_REL` times the area over the boundary length of each face it "
+        "bounds, which keeps the area every curved face loses to its chords under 1% (0.67%), "
+        "a small or thin face of a large model too; ``math.inf`` leaves the curves to tau and "
+        "the quality rules alone. Enforced "
         "as a largest edge length on each curve piece from its largest curvature k: "
         "``2 sqrt(2 delta / k - delta**2)``, the chord of a circle of radius 1/k whose sagitta "
         "is delta.",
         flag=dict(type=positive_number, metavar="D", help="largest distance of a boundary edge from its "
-                  "curve (default 1e-3 of the model size)"))
+                  "curve (default 1e-3 of the model size, and "
+                  "1e-2 of each face's area over its boundary length)"))
     steiner: str = _opt(
         "offcenter",
         "The point rule 13 inserts for a bad triangle: ``\"circumcenter\"``; ``\"offcenter\"``, "

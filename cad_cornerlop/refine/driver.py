@@ -18,7 +18,8 @@ from ..errors import RefinementError, fmt_point
 from ..result import Mesh
 from ..curves import ARC as _ARC, LINE as _LINE
 from ..prcc.complex import lfs0
-from ..options import BYTES_PER_POINT, DEFLECTION_REL, Options, default_max_points
+from ..options import (BYTES_PER_POINT, DEFLECTION_REL, FACE_DEFLECTION_REL, Options,
+                       default_max_points)
 from . import _curves, _kernel as K, _queues as Q
 from . import _state as S
 from ._construct import BALL_PER_LFS0, OFFCENTER_FACTOR, SQRT3_4
@@ -91,10 +92,33 @@ def _curve_max_len2(pk, parent, opts: Options, pieces=(), size=1.0, regmax=()) -
         ml = np.minimum(ml, opts.curve_size * _bound_side(pk, opts, regmax))
     for c, h in curve_max_edge(opts.max_edge, int(parent.max(initial=-1)) + 1).items():
         ml[parent == c] = np.minimum(ml[parent == c], h)
-    delta = DEFLECTION_REL * size if opts.max_deflection is None else float(opts.max_deflection)
-    if len(pieces) and math.isfinite(delta):
+    if opts.max_deflection is None:
+        delta = np.minimum(DEFLECTION_REL * size, _face_deflection(pk, pieces, len(regmax)))
+    else:
+        delta = np.full(len(ml), float(opts.max_deflection))
+    if len(pieces) and np.isfinite(delta).any():
         ml = np.minimum(ml, deflection_length(pieces, delta))
     return ml * ml
+
+
+def _face_deflection(pk, pieces, n_reg) -> np.ndarray:
+    """``(nc,)`` the default chordal tolerance's bound from the faces on each curve piece's two
+    sides: :data:`~cad_cornerlop.options.FACE_DEFLECTION_REL` times the face's area over its
+    boundary length, both from the exact curves (a lens of two arcs has no area between its
+    chords; inf where no face is next to a piece)."""
+    from ..curves.measure import region_measures
+
+    left, right = np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)
+    p = np.asarray(pk.points, float)
+    origin = 0.5 * (p.min(axis=0) + p.max(axis=0)) if len(p) else np.zeros(2)
+    area, length = region_measures(pieces, left, right, n_reg, tuple(map(float, origin)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        own = np.where(length > 0, FACE_DEFLECTION_REL * np.abs(area) / length, np.inf)
+    out = np.full(len(left), np.inf)
+    for side in (left, right):
+        ok = (side >= 0) & (side < n_reg)
+        out[ok] = np.minimum(out[ok], own[side[ok]])
+    return out
 
 
 def curve_max_edge(max_edge, n_curves) -> dict:
@@ -121,22 +145,25 @@ def curve_max_edge(max_edge, n_curves) -> dict:
 
 
 def deflection_length(curves, delta, samples=64):
-    """``(nc,)`` the longest chord of each curve that keeps within ``delta`` of it: the chord of
+    """``(nc,)`` the longest chord of each curve that keeps within ``delta`` (a number, or one
+    per curve) of it: the chord of
     a circle of radius 1/k whose sagitta is ``delta``, k the curve's largest curvature (exact for
     circular arcs; for other curves the turning of the tangent over ``samples`` equal parameter
     steps divided by their chord, the largest of these, times 1.25 for what falls between the
     samples). Lines, and curves no more curved than 1/delta: inf."""
     out = np.full(len(curves), np.inf)
+    deltas = np.broadcast_to(np.asarray(delta, np.float64), (len(curves),))
     kinds = np.array([getattr(crv, "kind", -1) for crv in curves], dtype=np.int64)
     arcs = np.flatnonzero(kinds == _ARC)
     if len(arcs):  # circular arcs (a plate's 83k pre-split pieces) in bulk, the same operations
         k = 1.0 / np.array([curves[c].radius for c in arcs.tolist()], dtype=np.float64)
         with np.errstate(divide="ignore"):
             r = np.where(k > 0, 1.0 / k, np.inf)
-        ok = (delta < r) & (r < np.inf)
-        out[arcs[ok]] = 2.0 * np.sqrt(2.0 * r[ok] * delta - delta * delta)
-    for c in np.flatnonzero((kinds != _LINE) & (kinds != _ARC)).tolist():
-        crv = curves[c]
+        d = deltas[arcs]
+        ok = (d < r) & (r < np.inf)
+        out[arcs[ok]] = 2.0 * np.sqrt(2.0 * r[ok] * d[ok] - d[ok] * d[ok])
+    for c in np.flatnonzero((kinds != _LINE) & (kinds != _ARC) & np.isfinite(deltas)).tolist():
+        crv, delta = curves[c], float(deltas[c])
         t = np.linspace(crv.t0, crv.t1, samples + 1)
         d = np.asarray(crv.tangent(t), np.float64).reshape(-1, 2)
         p = np.asarray(crv.point(t), np.float64).reshape(-1, 2)
