@@ -248,8 +248,12 @@ def _check_curves(mesh, tree, rep):
                 abs(par[sel[-1], 1] - crv.t1) <= 1e-14 * max(1.0, abs(crv.t1))
             if not (chain and ends):
                 rep.fail(f"the edges of input curve {int(c)} do not tile it from end to end")
-        if off > 1e-12 * scale:
-            rep.fail(f"curve vertices lie up to {off:.3g} off their curves (size {scale:.3g})")
+        # a vertex is on its curve to the rounding of its coordinates: far from the origin
+        # (survey coordinates, 1e6) one unit in the last place is more than 1e-12 of the size
+        tol = max(1e-12 * scale, 4.0 * float(np.spacing(np.abs(pts).max(initial=0.0))))
+        if off > tol:
+            rep.fail(f"curve vertices lie up to {off:.3g} off their curves (size {scale:.3g}, "
+                     f"tolerance {tol:.3g})")
         rep.checked["max_off_curve"] = off
     rep.checked["curve_edges"] = len(edges)
 
