@@ -23,6 +23,7 @@ chords of 0.5 rad, the tau bound, loses 1.0% of its length and 4% of its segment
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +31,7 @@ from OCP.Bnd import Bnd_Box
 from OCP.BRep import BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepBndLib import BRepBndLib
+from OCP.BRepBuilderAPI import BRepBuilderAPI_Transform
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
 from OCP.BRepTopAdaptor import BRepTopAdaptor_FClass2d
@@ -37,7 +39,7 @@ from OCP.Extrema import Extrema_ExtPC
 from OCP.GeomAbs import GeomAbs_C1, GeomAbs_Plane
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.GProp import GProp_GProps
-from OCP.gp import gp_Pnt, gp_Pnt2d
+from OCP.gp import gp_Pnt, gp_Pnt2d, gp_Trsf, gp_Vec
 from OCP.TColStd import TColStd_Array1OfReal
 from OCP.TopAbs import TopAbs_EDGE, TopAbs_FACE, TopAbs_IN, TopAbs_REVERSED
 from OCP.TopExp import TopExp, TopExp_Explorer
@@ -234,7 +236,7 @@ def _plane_placement(mesh, faces, scale, plane):
     return o, x, y
 
 
-def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
+def check_mesh(faces, mesh, *, rtol=1e-2, tau=0.5, plane=None):
     """Raise :class:`CheckFailed` unless ``mesh`` covers exactly the OCC ``faces``.
 
     Parameters
@@ -243,7 +245,12 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
         The faces the user asked to mesh; region ``r`` of the mesh must be ``faces[r]``.
     mesh : cad_cornerlop.Mesh
     rtol : float
-        Allowed relative chordal loss of area and of boundary length (per face and per edge).
+        Allowed relative chordal loss of area (per face) and of boundary length (per edge; at
+        least what chords of a turning of ``tau`` lose: 1 - sin(tau/2) / (tau/2)).
+    tau : float
+        The largest turning of a boundary edge's curve the mesher allows (its documented
+        default, 0.5 rad, as OCC's angular deflection): chords of 0.5 rad are 1.038% shorter
+        than their arcs, whatever the chordal tolerance, on arcs too small for it to bind.
     plane : (origin, xdir, ydir), optional
         The placement of a mesh made from non-CAD input (a shapely polygon), which carries none.
 
@@ -254,6 +261,7 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
     pts2 = np.asarray(mesh.points, dtype=np.float64)
     tri = np.asarray(mesh.triangles, dtype=np.int64)
     reg = np.asarray(mesh.regions, dtype=np.int64)
+    length_rtol = max(rtol, 1.0 - math.sin(tau / 2) / (tau / 2) + 1e-6)
     if len(tri) == 0:
         raise CheckFailed("the mesh has no triangles")
     boxes = np.array([_bbox(f) for f in faces])
@@ -308,9 +316,9 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
         lengths = np.linalg.norm(pts[bnd[:, 0]] - pts[bnd[:, 1]], axis=1)
         for c, e in enumerate(edges):
             got = float(lengths[chord_on == c].sum())
-            if not (e.length * (1 - rtol) - 2 * e.tol <= got <= e.length + 2 * e.tol + 1e-12 * e.length):
+            if not (e.length * (1 - length_rtol) - 2 * e.tol <= got <= e.length + 2 * e.tol + 1e-12 * e.length):
                 raise CheckFailed(f"face {r}: the mesh chords on OCC edge {c} add up to {got:.10g}, "
-                                  f"the edge is {e.length:.10g} long (rtol {rtol})")
+                                  f"the edge is {e.length:.10g} long (rtol {length_rtol:.4g})")
         occ_length = sum(e.length for e in edges)
         mesh_length = float(lengths.sum())
         area_err = abs(mesh_area - occ_area) / occ_area
@@ -331,14 +339,19 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
         sample = rows if len(rows) <= MAX_CENTROIDS else rows[np.linspace(0, len(rows) - 1, MAX_CENTROIDS).astype(int)]
         band = 2.0 * deflection + 4 * floor
         outside = []
-        fast = BRepTopAdaptor_FClass2d(face, floor)
-        uv0, uvm = _plane_uv(face)
+        # OCC's classifiers work to absolute tolerances (Precision::Confusion, 1e-7): on a face
+        # 7e-4 across they called points 5e-5 inside it OUT. They classify a copy of the face
+        # moved to the origin and scaled to unit size; the distances stay the face's own.
+        unit, centre, scale = _unit_copy(face)
+        fast = BRepTopAdaptor_FClass2d(unit, floor / scale)
+        uv0, uvm = _plane_uv(unit)
         for t in sample:
             c = pts[tri[t]].mean(axis=0)
-            u, v = (c - uv0) @ uvm
+            cu = (c - centre) / scale
+            u, v = (cu - uv0) @ uvm
             if fast.Perform(gp_Pnt2d(float(u), float(v))) == TopAbs_IN:
                 continue  # (a polygonal classifier: wrong only within its deflection of the boundary)
-            state = BRepClass_FaceClassifier(face, gp_Pnt(*map(float, c)), floor).State()
+            state = BRepClass_FaceClassifier(unit, gp_Pnt(*map(float, cu)), floor / scale).State()
             if state != TopAbs_IN and _nearest(c, edges) > band:
                 outside.append(t)
         if outside:
@@ -349,6 +362,18 @@ def check_mesh(faces, mesh, *, rtol=1e-2, plane=None):
         report.faces.append(dict(mesh_area=mesh_area, occ_area=occ_area, area_err=area_err,
                                  mesh_length=mesh_length, occ_length=occ_length, deflection=deflection))
     return report
+
+
+def _unit_copy(face):
+    """``(copy, centre, scale)``: ``face`` moved by -centre (its bounding box's) and scaled by
+    1 / scale (its diagonal), so that a point ``p`` of the face is ``(p - centre) / scale`` there."""
+    b = _bbox(face)
+    centre = 0.5 * (b[:3] + b[3:])
+    scale = float(np.linalg.norm(b[3:] - b[:3])) or 1.0
+    move, shrink = gp_Trsf(), gp_Trsf()
+    move.SetTranslation(gp_Vec(*map(float, -centre)))
+    shrink.SetScale(gp_Pnt(0.0, 0.0, 0.0), 1.0 / scale)
+    return TopoDS.Face_s(BRepBuilderAPI_Transform(face, shrink * move, True).Shape()), centre, scale
 
 
 def _plane_uv(face):
