@@ -137,3 +137,77 @@ def m_area(m):
     p = m.points[m.triangles]
     return float(0.5 * np.sum((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
                               - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])))
+
+
+# ---------------------------------------------------------------------------------------------
+# found by the random-sketch stress test, at the default options (the corpus meshes finer)
+
+
+def _overlapping_circle_ellipse():
+    """Three faces from mode="a" overlaps: a lens of 3.3e-5 between the circle and the ellipse
+    in a model 8 across (the stress test's seed 58)."""
+    import cadquery as cq
+
+    return (cq.Sketch().push([(0.95, 1.93)]).circle(1.08).reset()
+            .push([(-0.20, -0.59)]).ellipse(2.61, 0.6 * 2.61).reset()
+            .push([(0, 0)]).circle(0.3, mode="s").reset())
+
+
+def test_small_face_keeps_its_area_at_the_defaults():
+    sketch = _overlapping_circle_ellipse()
+    faces = occ_faces(sketch)
+    assert len(faces) == 3 and min(face_area(f) for f in faces) < 1e-4
+    rep = check_mesh(faces, cl.mesh(sketch), plane=XY)  # within 1% per face
+    assert max(f["area_err"] for f in rep.faces) < 0.0067  # the bound: 2/3 of FACE_DEFLECTION_REL
+
+
+def test_control_small_face_without_its_own_deflection_bound(monkeypatch):
+    """The control: with the chordal tolerance from the model size alone (before), the lens
+    lost 14% of its area to its chords."""
+    from cad_cornerlop.refine import driver
+
+    monkeypatch.setattr(driver, "FACE_DEFLECTION_REL", np.inf)
+    sketch = _overlapping_circle_ellipse()
+    with pytest.raises(CheckFailed, match=r"face 1: mesh area .*relative error 0\.1"):
+        check_mesh(occ_faces(sketch), cl.mesh(sketch), plane=XY)
+
+
+def _tiny_star(holes=True):
+    """A filleted star with two holes, 6e-4 across: OCC's classifiers, with their absolute
+    1e-7 tolerances, called points well inside it OUT (the stress test's seed 230)."""
+    import math
+
+    import cadquery as cq
+
+    f = 1e-4
+    pts = [((3.98 if i % 2 == 0 else 3.98 * 0.68) * f * math.cos(i * math.pi / 3),
+            (3.98 if i % 2 == 0 else 3.98 * 0.68) * f * math.sin(i * math.pi / 3)) for i in range(6)]
+    s = cq.Sketch().polygon(pts + [pts[0]])
+    if holes:
+        s = (s.push([(0.8 * f, 0.0)]).regularPolygon(0.602 * f, 8, mode="s").reset()
+             .push([(-0.6 * f, 0.3 * f)]).slot(1.46 * f, 0.729 * f, mode="s").reset())
+    return s.vertices(">Y or <X").fillet(0.323 * f)
+
+
+def test_tiny_part_checks_against_occ():
+    sketch = _tiny_star()
+    check_mesh(occ_faces(sketch), cl.mesh(sketch), plane=XY)
+
+
+def test_control_tiny_part_meshed_without_its_holes():
+    with pytest.raises(CheckFailed):
+        check_mesh(occ_faces(_tiny_star()), cl.mesh(_tiny_star(holes=False)), plane=XY)
+
+
+def test_far_part_verifies():
+    """1e6 from the origin a vertex is on its curve to the rounding of its coordinates (a unit
+    in the last place is 1.2e-10), more than 1e-12 of a model 8 across, all verify() allowed."""
+    import cadquery as cq
+
+    s = (cq.Sketch().push([(-1.13, -1.33)]).circle(2.34).reset().push([(-1.63, 1.03)]).circle(2.61)
+         .reset().push([(0, 0)]).circle(0.3, mode="s").reset())
+    s = cq.Compound.makeCompound([f.translate(cq.Vector(9.8e5, 1.8e5, 0)) for f in s.faces().vals()])
+    m = cl.mesh(s)
+    rep = m.verify()
+    assert rep.checked["max_off_curve"] > 1e-12 * 8.0  # the case the old bound refused (size ~8)
+    check_mesh(occ_faces(s), m, plane=XY)
