@@ -450,6 +450,42 @@ def test_read_dxf_loose_lines_become_plate_with_hole(tmp_path):
     assert occ._area(info.faces[0]) == pytest.approx(12 - math.pi * 0.25, rel=1e-12)
 
 
+def _loop_edges(pts):
+    return [cq.Edge.makeLine(cq.Vector(*pts[i], 0), cq.Vector(*pts[(i + 1) % len(pts)], 0)) for i in range(len(pts))]
+
+
+def test_loose_edges_of_one_loop_make_its_face_in_any_order():
+    """A Workplane holding the loose edges of a closed loop (``rect().edges()``, stress seed
+    4000152) is the face they bound, centred where the rectangle is, whatever the edges' order."""
+    w, h = 3.5892095265, 1.2729753489
+    wp = cq.Workplane().rect(w, h).edges()
+    for obj in (wp, wp.vals()[::-1], [wp.vals()[k] for k in (2, 0, 3, 1)]):
+        prcc, info = from_cad(obj)
+        assert len(info.faces) == 1 and len(prcc.curves) == 4
+        assert _region_areas(prcc)[0] == pytest.approx(w * h, rel=1e-12)
+        np.testing.assert_allclose(prcc.points.min(axis=0), [-w / 2, -h / 2], atol=1e-12)
+    m = cl.mesh(wp)
+    assert shapes.mesh_area(m) == pytest.approx(w * h, rel=1e-12)
+
+
+def test_loose_edges_with_four_ends_at_a_point_are_refused():
+    """Two rectangles given as loose edges, each with its own copy of the common side:
+    ShapeAnalysis_FreeBounds chains edges in input order and runs on past a wire's start, so B's
+    edges first made one self-touching wire round both, meshed as ONE region (their union) - A's
+    first, two. Where more than two ends meet the faces are ambiguous: a CADError in any order
+    (likewise two loops touching at a corner, which gave a GeometryError)."""
+    a = _loop_edges([(0, 0), (2, 0), (2, 1), (0, 1)])
+    b = _loop_edges([(2, 0), (4, 0), (4, 1), (2, 1)])
+    for edges in (b + a, a + b):  # (B first: one region, silently, before)
+        with pytest.raises(CADError, match=r"4 ends of the loose edges meet at \(2, [01], 0\)"):
+            from_cad(edges)
+    touching = _loop_edges([(0, 0), (2, 1), (2, -1)]) + _loop_edges([(0, 0), (-2, 1), (-2, -1)])
+    with pytest.raises(CADError, match=r"4 ends of the loose edges meet at \(0, 0, 0\)"):
+        cl.mesh(touching)
+    prcc, info = from_cad(a + _loop_edges([(3, 0), (4, 0), (4, 1), (3, 1)]))  # disjoint loops: two faces
+    np.testing.assert_allclose(sorted(_region_areas(prcc)), [1.0, 2.0], rtol=1e-12)
+
+
 def test_t_junction_splits_edge_and_shares_pieces():
     big = cq.Sketch().rect(4, 2)
     small = cq.Sketch().push([(0.5, 1.5)]).rect(1, 1)  # sits on part of big's top edge

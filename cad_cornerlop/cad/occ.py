@@ -218,7 +218,8 @@ def collect_faces(shapes):
 
 def _closed_wires(shapes):
     """The wires of face-less shapes; if some are open or edges are loose (DXF imports: one wire
-    per line), all their edges reconnected into wires by ``ShapeAnalysis_FreeBounds``."""
+    per line), all their edges reconnected into wires by ``ShapeAnalysis_FreeBounds`` - refused
+    (:func:`_check_simple_junctions`) where more than two edge ends meet at a point."""
     wires = [w for s in shapes for w in subshapes(s, TopAbs_WIRE)]
     edges = [e for s in shapes for e in subshapes(s, TopAbs_EDGE)]
     if not edges:
@@ -226,12 +227,56 @@ def _closed_wires(shapes):
     n_wired = sum(len(subshapes(w, TopAbs_EDGE)) for w in wires)
     if n_wired == len(edges) and all(BRep_Tool.IsClosed_s(w) for w in wires):
         return wires
+    tol = REL_TOL * model_size(shapes)
+    _check_simple_junctions(edges, tol)
     seq, out = TopTools_HSequenceOfShape(), TopTools_HSequenceOfShape()
     for e in edges:
         seq.Append(e)
-    tol = REL_TOL * model_size(shapes)
     ShapeAnalysis_FreeBounds.ConnectEdgesToWires_s(seq, tol, False, out)
     return [TopoDS.Wire_s(out.Value(i)) for i in range(1, out.Length() + 1)]
+
+
+def _check_simple_junctions(edges, tol):
+    """Raise :class:`CADError` if more than two ends of the loose ``edges`` meet at one point.
+
+    ``ConnectEdgesToWires`` chains edges in input order and does not stop where a wire comes
+    back to its start: at a point where four ends meet (two loops touching at a corner, or two
+    rectangles' own edges with their common side twice) it runs on into the other loop, one
+    self-touching wire that bounds one face (the union of two rectangles) or none, depending
+    on the order of the edges. Loose edges say which faces they bound only when every point
+    joins two ends (disjoint simple loops); otherwise the faces are the user's to make.
+    """
+    ends = []
+    for e in edges:
+        if BRep_Tool.Degenerated_s(e):
+            continue
+        ad = BRepAdaptor_Curve(e)
+        ends.append(_xyz(ad.Value(ad.FirstParameter())))
+        ends.append(_xyz(ad.Value(ad.LastParameter())))
+    if len(ends) < 3:
+        return
+    from scipy.spatial import cKDTree
+
+    ends = np.array(ends)
+    parent = np.arange(len(ends))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in cKDTree(ends).query_pairs(tol, output_type="ndarray"):
+        ri, rj = find(i), find(j)
+        parent[max(ri, rj)] = min(ri, rj)
+    roots = np.array([find(i) for i in range(len(ends))])
+    count = np.bincount(roots, minlength=len(ends))
+    worst = int(np.argmax(count))
+    if count[worst] > 2:
+        x, y, z = ends[worst]
+        raise CADError(f"{int(count[worst])} ends of the loose edges meet at ({x:.6g}, {y:.6g}, {z:.6g}) "
+                       "(loops touching there, a T-junction, or a side of two loops given twice): which "
+                       "faces they bound is ambiguous, so none is made; pass faces or closed wires instead")
 
 
 def _faces_from_wires(wires):
