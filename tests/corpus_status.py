@@ -77,14 +77,17 @@ def main(out, notes=None):
         rows.append((c, outcome, msg, cpu))
         print(f"{outcome:8s} {c.name:36s} {cpu:6.2f}s {msg[:150]}", flush=True)
     total = time.process_time() - t_all
-    head = subprocess.run(["git", "log", "-1", "--format=%h %s"], capture_output=True, text=True).stdout.strip()
+    git = ["git", "-C", os.path.dirname(os.path.abspath(__file__))]
+    head = subprocess.run(git + ["log", "-1", "--format=%h %s"], capture_output=True, text=True).stdout.strip()
+    branch = subprocess.run(git + ["rev-parse", "--abbrev-ref", "HEAD"], capture_output=True,
+                            text=True).stdout.strip() or "(not a git checkout)"
     count = Counter((c.expect, o) for c, o, _, _ in rows)
     n_mesh = sum(c.expect == "mesh" for c in cad_corpus.CASES)
     n_ref = len(cad_corpus.CASES) - n_mesh
     lines = [
         "# Issue 13 corpus status (tests/cad_corpus.py, checked by tests/occ_check.py)",
         "",
-        f"Branch i13corpus at `{head}`, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
+        f"Branch {branch} at `{head}`, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
         f"{len(rows)} cases ({n_mesh} valid sketches, {n_ref} invalid inputs); "
         f"{total:.1f} CPU s for the whole corpus (numba warm).",
         "",
