@@ -232,7 +232,11 @@ def _check_curves(mesh, tree, rep):
     # vertices on the true curves, edges tiling each curve's interval
     par = mesh.edge_param
     if par is not None and len(par) == len(edges):
-        off = 0.0
+        # an input point is on its curves to the complex's tolerance (a CAD model's ends within
+        # OCC's vertex tolerance of each other were merged: the PRCC's tol covers that gap), a
+        # point the refinement put on a curve to rounding
+        n_in = len(mesh.prcc.points)
+        off = off_in = 0.0
         for c in range(len(curves)):
             sel = np.flatnonzero(mesh.edge_curve == c)
             if not len(sel):
@@ -240,9 +244,11 @@ def _check_curves(mesh, tree, rep):
                 continue
             sel = sel[np.argsort(par[sel, 0])]
             crv = curves[c]
-            on = np.abs(crv.point(par[sel, 0]) - pts[edges[sel, 0]]).max()
-            on = max(on, np.abs(crv.point(par[sel, 1]) - pts[edges[sel, 1]]).max())
-            off = max(off, on)
+            for k in (0, 1):
+                d = np.abs(crv.point(par[sel, k]) - pts[edges[sel, k]]).max(axis=1)
+                given = edges[sel, k] < n_in
+                off = max(off, float(d[~given].max(initial=0.0)))
+                off_in = max(off_in, float(d[given].max(initial=0.0)))
             chain = (edges[sel[1:], 0] == edges[sel[:-1], 1]).all() and (par[sel[1:], 0] == par[sel[:-1], 1]).all()
             ends = abs(par[sel[0], 0] - crv.t0) <= 1e-14 * max(1.0, abs(crv.t0)) and \
                 abs(par[sel[-1], 1] - crv.t1) <= 1e-14 * max(1.0, abs(crv.t1))
@@ -254,7 +260,11 @@ def _check_curves(mesh, tree, rep):
         if off > tol:
             rep.fail(f"curve vertices lie up to {off:.3g} off their curves (size {scale:.3g}, "
                      f"tolerance {tol:.3g})")
+        if off_in > max(tol, mesh.prcc.tol):
+            rep.fail(f"input points lie up to {off_in:.3g} off their curves (the curve complex's "
+                     f"tolerance {mesh.prcc.tol:.3g})")
         rep.checked["max_off_curve"] = off
+        rep.checked["max_input_off_curve"] = off_in
     rep.checked["curve_edges"] = len(edges)
 
 

@@ -209,5 +209,39 @@ def test_far_part_verifies():
     s = cq.Compound.makeCompound([f.translate(cq.Vector(9.8e5, 1.8e5, 0)) for f in s.faces().vals()])
     m = cl.mesh(s)
     rep = m.verify()
-    assert rep.checked["max_off_curve"] > 1e-12 * 8.0  # the case the old bound refused (size ~8)
+    assert rep.checked["max_input_off_curve"] > 1e-12 * 8.0  # the case the old bound refused (size ~8)
     check_mesh(occ_faces(s), m, plane=XY)
+
+
+def _near_tangent_hole():
+    """A disk with a hole 1.6e-8 from internal tangency, inside OCC's 1e-7 vertex tolerance: the
+    two circles are taken to touch, the point where they do is 6e-9 off each (seed 1000098)."""
+    import cadquery as cq
+
+    R, r = 4.28, 0.614
+    return cq.Sketch().circle(R).push([(R - r - 1.62e-8, 0.0)]).circle(r, mode="s").reset()
+
+
+def test_near_tangent_hole_verifies_within_the_complex_tolerance():
+    sketch = _near_tangent_hole()
+    m = cl.mesh(sketch)
+    rep = m.verify()
+    assert 1e-9 < rep.checked["max_input_off_curve"] <= m.prcc.tol
+    assert rep.checked["max_off_curve"] <= 1e-12 * 8.56  # the refinement's own points: exact
+    check_mesh(occ_faces(sketch), m, plane=XY)
+
+
+def test_control_points_moved_off_their_curves_fail_verify():
+    from dataclasses import replace
+
+    from cad_cornerlop.verify import VerificationError
+
+    m = cl.mesh(_near_tangent_hole())
+    on_curve = np.unique(m.edges.ravel())
+    given, steiner = on_curve[on_curve < len(m.prcc.points)], on_curve[on_curve >= len(m.prcc.points)]
+    for v, by, what in ((given[0], 10 * m.prcc.tol, "input points lie"),
+                        (steiner[0], 1e-9, "curve vertices lie")):
+        moved = m.points.copy()
+        moved[v] += by / np.sqrt(2)
+        with pytest.raises(VerificationError, match=what):
+            replace(m, points=moved).verify()
