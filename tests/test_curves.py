@@ -528,3 +528,22 @@ def test_split_cost_in_numba_loop():
         cost[name] = (time.perf_counter() - t0) / reps * 1e9
     print(f"ns per split_bisector: {cost}")
     assert cost["nurbs"] < 50_000 and cost["ellipse"] < 50_000
+
+
+def test_measure_of_a_python_curve_with_a_kink_is_bounded():
+    """A curve evaluated in Python with a kink inside its interval (no break there): the
+    adaptive rule cannot reach 1e-14 and used to bisect 2**14 times per integral (an OCC offset
+    curve with a cusp took minutes); it now stops at 2**10 with its best estimate."""
+    from cad_cornerlop.curves import PyCurve
+    from cad_cornerlop.curves.measure import length, sweep
+
+    calls = [0]
+
+    def point(t):
+        calls[0] += 1
+        return np.array([t, abs(t - 0.3)])
+
+    c = PyCurve(point, lambda t: np.array([1.0, math.copysign(1.0, t - 0.3)]), 0.0, 1.0)
+    assert sweep(c) == pytest.approx(0.5 * (0.7 * 0.3 - 0.3 * 0.3), abs=1e-5)  # exact: 0.06
+    assert calls[0] <= 70_000  # 2 * 16 * (2 + 4 + ... + 2**11); 2**15 * 32 before
+    assert length(c) == pytest.approx(math.sqrt(2), rel=1e-12)  # (straight halves: exact)

@@ -265,3 +265,27 @@ if __name__ == "__main__":  # the bigger run, by hand: python tests/test_files.p
         for kind, p in paths.items():
             t0 = time.monotonic()
             print(kind, fuzz(p, n, seed=1, folder=d), f"{time.monotonic() - t0:.0f} s", flush=True)
+
+
+def test_invalid_offset_face_is_refused_in_bounded_time():
+    """A build123d sketch after offset(), scaled 0.01 and moved to (9.4e4, -3.4e4) (stress seed
+    6004788): its face 0 is invalid to BRepCheck (an offset curve with a cusp). cl.mesh spent
+    minutes in the adaptive area integral over the curve; now the area does not match OCC's
+    and the face is refused, in seconds."""
+    import time
+
+    import cad_cornerlop as cl
+
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepTools import BRepTools
+    from OCP.TopoDS import TopoDS_Shape
+
+    path = os.path.join(os.path.dirname(__file__), "data", "offset_ellipse_invalid.brep")
+    with pytest.raises(CADError, match=r"BRepCheck.*InvalidCurveOnSurface"):
+        cl.mesh(path)  # as a file: OCC's checker refuses it first
+    shape = TopoDS_Shape()  # as the object the user's script holds: no such check
+    assert BRepTools.Read_s(shape, path, BRep_Builder())
+    t = time.process_time()
+    with pytest.raises(CADError, match=r"face 0: the curves read from it enclose an area"):
+        cl.mesh(shape)
+    assert time.process_time() - t < 30.0  # 2.9 s here; > 120 s before

@@ -14,10 +14,16 @@ import numpy as np
 from .arc import _Conic
 from .line import Line
 from .nurbs import Nurbs
+from .pycurve import PyCurve
 
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(16)
 _RTOL = 1e-14  # agreement of two quadrature levels, relative to the piece's own scale
 _MAX_DEPTH = 14  # bisections per smooth piece (2**14 sub-pieces at most)
+#: The same for a curve evaluated in Python (an OCC edge's adaptor, ~10 us a point): 2**10
+#: sub-pieces, 33k evaluations a piece at most. A smooth piece converges long before; one that
+#: does not (an OCC offset curve with a cusp inside a piece took minutes at 2**14) returns its
+#: best estimate, and the checks that use it (the area against OCC's to 1e-9) refuse the face.
+_MAX_DEPTH_PYTHON = 10
 
 
 def _breaks(curve):
@@ -30,29 +36,36 @@ def _breaks(curve):
     return np.array([t0, t1])
 
 
-def _quad(curve, f, ta, tb, depth=0):
-    """Adaptive Gauss-Legendre of ``f(points, tangents) -> (k,)`` over [ta, tb]."""
+def _level(curve, f, a, b, m):
+    """Gauss-Legendre of ``f(points, tangents) -> (k,)`` on ``m`` equal parts of [a, b]:
+    ``(integral, integral of |f|)``."""
+    edges = np.linspace(a, b, m + 1)
+    h = 0.5 * np.diff(edges)
+    t = (0.5 * (edges[:-1] + edges[1:])[:, None] + h[:, None] * _NODES[None, :]).ravel()
+    p = np.asarray(curve.point(t), np.float64).reshape(-1, 2)
+    d = np.asarray(curve.tangent(t), np.float64).reshape(-1, 2)
+    v = f(p, d).reshape(m, -1)
+    return float((h * (v * _WEIGHTS).sum(1)).sum()), float((np.abs(h[:, None] * v) * _WEIGHTS).sum())
 
-    def level(a, b, m):
-        edges = np.linspace(a, b, m + 1)
-        h = 0.5 * np.diff(edges)
-        t = (0.5 * (edges[:-1] + edges[1:])[:, None] + h[:, None] * _NODES[None, :]).ravel()
-        p = np.asarray(curve.point(t), np.float64).reshape(-1, 2)
-        d = np.asarray(curve.tangent(t), np.float64).reshape(-1, 2)
-        v = f(p, d).reshape(m, -1)
-        return float((h * (v * _WEIGHTS).sum(1)).sum()), float((np.abs(h[:, None] * v) * _WEIGHTS).sum())
 
+def _quad(curve, f, ta, tb, quick=False):
+    """Adaptive Gauss-Legendre of ``f(points, tangents) -> (k,)`` over [ta, tb] (``quick``: one
+    16-point rule on each half, an estimate)."""
+    if quick:
+        return _level(curve, f, ta, tb, 2)[0]
+    top = 2 ** (_MAX_DEPTH_PYTHON if isinstance(curve, PyCurve) else _MAX_DEPTH)
     m = 1
-    coarse, scale = level(ta, tb, m)
+    coarse, scale = _level(curve, f, ta, tb, m)
     while True:
-        fine, scale = level(ta, tb, 2 * m)
-        if abs(fine - coarse) <= _RTOL * max(scale, 1e-300) or m >= 2 ** _MAX_DEPTH:
+        fine, scale = _level(curve, f, ta, tb, 2 * m)
+        if abs(fine - coarse) <= _RTOL * max(scale, 1e-300) or m >= top:
             return fine
         coarse, m = fine, 2 * m
 
 
-def sweep(curve, origin=(0.0, 0.0)):
-    """``1/2 * integral (P - origin) x P' dt`` over the curve's interval (see the module docstring)."""
+def sweep(curve, origin=(0.0, 0.0), quick=False):
+    """``1/2 * integral (P - origin) x P' dt`` over the curve's interval (see the module
+    docstring; ``quick``: an estimate, a fixed rule per smooth piece)."""
     o = np.asarray(origin, np.float64)
     if isinstance(curve, Line):
         a, b = curve.start - o, curve.end - o
@@ -65,7 +78,7 @@ def sweep(curve, origin=(0.0, 0.0)):
         return q[:, 0] * d[:, 1] - q[:, 1] * d[:, 0]
 
     br = _breaks(curve)
-    return 0.5 * sum(_quad(curve, f, a, b) for a, b in zip(br[:-1], br[1:]))
+    return 0.5 * sum(_quad(curve, f, a, b, quick) for a, b in zip(br[:-1], br[1:]))
 
 
 def conic_sweeps(curve, ta, tb, origin):
@@ -77,17 +90,17 @@ def conic_sweeps(curve, ta, tb, origin):
     return 0.5 * (c[:, 0] * d[:, 1] - c[:, 1] * d[:, 0] + uv * (tb - ta))
 
 
-def length(curve):
-    """Arc length of the curve over its interval."""
+def length(curve, quick=False):
+    """Arc length of the curve over its interval (``quick``: an estimate, as :func:`sweep`)."""
     if isinstance(curve, Line):
         return float(np.hypot(*(curve.end - curve.start)))
     if isinstance(curve, _Conic) and abs(np.hypot(*curve.u) - np.hypot(*curve.v)) <= 1e-12 * np.hypot(*curve.u):
         return float(np.hypot(*curve.u) * (curve.t1 - curve.t0))
     br = _breaks(curve)
-    return sum(_quad(curve, lambda p, d: np.hypot(d[:, 0], d[:, 1]), a, b) for a, b in zip(br[:-1], br[1:]))
+    return sum(_quad(curve, lambda p, d: np.hypot(d[:, 0], d[:, 1]), a, b, quick) for a, b in zip(br[:-1], br[1:]))
 
 
-def _measures(curves, origin):
+def _measures(curves, origin, quick=False):
     """``(sweep (n,), length (n,))`` of each curve about ``origin``: lines and conic arcs in bulk
     (their ends in one ``points_at`` call, the kernel of their ``point``; then the same
     operations as :func:`sweep` and :func:`length`, array-wise), the others one by one."""
@@ -118,13 +131,13 @@ def _measures(curves, origin):
         sw[idx] = np.where(line, s_line, s_conic)
         ell[idx] = np.where(line, l_line, ru * (t[:, 1] - t[:, 0]))
         for i in idx[~line & ~circle].tolist():  # an ellipse: its length by quadrature
-            ell[i] = length(curves[i])
+            ell[i] = length(curves[i], quick)
     for i in np.flatnonzero(~ok).tolist():
-        sw[i], ell[i] = sweep(curves[i], origin), length(curves[i])
+        sw[i], ell[i] = sweep(curves[i], origin, quick), length(curves[i], quick)
     return sw, ell
 
 
-def region_measures(curves, left, right, n_regions, origin=(0.0, 0.0)):
+def region_measures(curves, left, right, n_regions, origin=(0.0, 0.0), quick=False):
     """``(area (R,), boundary length (R,))`` of each region of a curve complex: the sweeps of the
     curves with the region on their left minus those with it on their right, and the lengths of
     the curves bounding it (a curve with the region on both sides counts twice).
@@ -135,7 +148,7 @@ def region_measures(curves, left, right, n_regions, origin=(0.0, 0.0)):
     perim = np.zeros(n_regions)
     if not len(curves):
         return area, perim
-    sw, ell = _measures(curves, origin)
+    sw, ell = _measures(curves, origin, quick)
     left, right = np.asarray(left, np.int64), np.asarray(right, np.int64)
     reg = np.stack([left, right], axis=1).reshape(-1)
     sgn = np.stack([sw, -sw], axis=1).reshape(-1)

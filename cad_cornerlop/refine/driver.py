@@ -105,13 +105,15 @@ def _face_deflection(pk, pieces, n_reg) -> np.ndarray:
     """``(nc,)`` the default chordal tolerance's bound from the faces on each curve piece's two
     sides: :data:`~cad_cornerlop.options.FACE_DEFLECTION_REL` times the face's area over its
     boundary length, both from the exact curves (a lens of two arcs has no area between its
-    chords; inf where no face is next to a piece)."""
+    chords; inf where no face is next to a piece). Lines and conics in closed form, other
+    curves by one 16-point rule per half piece (``quick``): an estimate for a tolerance, where
+    the adaptive rule cost 12 s on a sketch with OCC offset curves evaluated in Python."""
     from ..curves.measure import region_measures
 
     left, right = np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)
     p = np.asarray(pk.points, float)
     origin = 0.5 * (p.min(axis=0) + p.max(axis=0)) if len(p) else np.zeros(2)
-    area, length = region_measures(pieces, left, right, n_reg, tuple(map(float, origin)))
+    area, length = region_measures(pieces, left, right, n_reg, tuple(map(float, origin)), quick=True)
     with np.errstate(divide="ignore", invalid="ignore"):
         own = np.where(length > 0, FACE_DEFLECTION_REL * np.abs(area) / length, np.inf)
     out = np.full(len(left), np.inf)
