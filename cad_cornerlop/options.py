@@ -33,9 +33,11 @@ DEFLECTION_REL = 1e-3
 #: Default chordal tolerance on the curves of a face, relative to its area over its boundary
 #: length (``Options.max_deflection``): a chord of sagitta s cuts at most 0.67 c s off its curve
 #: (a circular arc's segment over c s: 2/3 when flat, 0.669 at the tau bound), so the chords of
-#: a face take at most 0.67 x 1e-2 of its area. The model-size bound alone let a small or thin
-#: face of a multi-face sketch lose up to 14% of its area (the stress test's slivers).
-FACE_DEFLECTION_REL = 1e-2
+#: a face take at most 0.67 x 0.0145 = 0.97% of its area. The model-size bound alone let a small
+#: or thin face of a multi-face sketch lose up to 14% of its area (the stress test's slivers).
+#: (1e-2 doubled the 80 x 80-hole plate's mesh, 256k to 496k triangles: its circles' tau chords,
+#: 0.88% of the face, were split once more.)
+FACE_DEFLECTION_REL = 0.0145
 
 #: Bytes per mesh point at the peak: the arrays ``refine._state.allocate`` makes come to 440
 #: per point of capacity (32 for the point, 2 x 168 for its two triangles: vertices,
@@ -139,7 +141,7 @@ class Options:
         "and gmsh's meshers have). None is, on each curve, the smaller of "
         ":data:`DEFLECTION_REL` times the model size (its bounding-box diagonal) and "
         ":data:`FACE_DEFLECTION_REL` times the area over the boundary length of each face it "
-        "bounds, which keeps the area every curved face loses to its chords under 1% (0.67%), "
+        "bounds, which keeps the area every curved face loses to its chords under 1% (0.97%), "
         "a small or thin face of a large model too; ``math.inf`` leaves the curves to tau and "
         "the quality rules alone. Enforced "
         "as a largest edge length on each curve piece from its largest curvature k: "
@@ -147,7 +149,7 @@ class Options:
         "is delta.",
         flag=dict(type=positive_number, metavar="D", help="largest distance of a boundary edge from its "
                   "curve (default 1e-3 of the model size, and "
-                  "1e-2 of each face's area over its boundary length)"))
+                  "0.0145 of each face's area over its boundary length)"))
     steiner: str = _opt(
         "offcenter",
         "The point rule 13 inserts for a bad triangle: ``\"circumcenter\"``; ``\"offcenter\"``, "

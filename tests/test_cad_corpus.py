@@ -157,8 +157,10 @@ def test_small_face_keeps_its_area_at_the_defaults():
     sketch = _overlapping_circle_ellipse()
     faces = occ_faces(sketch)
     assert len(faces) == 3 and min(face_area(f) for f in faces) < 1e-4
+    from cad_cornerlop.options import FACE_DEFLECTION_REL
+
     rep = check_mesh(faces, cl.mesh(sketch), plane=XY)  # within 1% per face
-    assert max(f["area_err"] for f in rep.faces) < 0.0067  # the bound: 2/3 of FACE_DEFLECTION_REL
+    assert max(f["area_err"] for f in rep.faces) < 0.67 * FACE_DEFLECTION_REL  # the bound
 
 
 def test_control_small_face_without_its_own_deflection_bound(monkeypatch):
