@@ -247,3 +247,26 @@ def test_control_points_moved_off_their_curves_fail_verify():
         moved[v] += by / np.sqrt(2)
         with pytest.raises(VerificationError, match=what):
             replace(m, points=moved).verify()
+
+
+def test_faces_whose_occ_area_is_rounded_mesh():
+    """OCC's own area was the one off: a disk 1e7 from the origin (0.2827433402 for
+    0.2827433388: OCC integrates about its origin) and a 5.4e-6 sliver of a mode="a" sketch 5
+    across (2e-9 of it: OCC's 1e-12 is relative to the terms it sums). Both were refused as
+    "an edge of the face was lost"; a lost hole is still refused (test_cad.py's
+    test_cross_check_refuses_a_complex_that_disagrees_with_occ)."""
+    import cadquery as cq
+
+    disk = cq.Sketch().circle(0.3).reset().faces().val().translate(cq.Vector(1e7, 0, 0))
+    sliver = (cq.Sketch().push([(0.3941244436756097, 0.4229581442057322)])
+              .rect(4.041380105234998, 2.020690052617499).reset()
+              .push([(-0.6247428836549673, -0.33802428786003125)])
+              .rect(2.4149307563132143, 1.2074653781566071).reset()
+              .push([(-0.22118685686001127, -1.1007697342910103)])
+              .ellipse(1.1710414737275259, 0.7026248842365155).reset())
+    for obj in (disk, sliver):
+        faces = occ_faces(obj)
+        m = cl.mesh(obj)
+        m.verify()
+        check_mesh(faces, m, plane=XY)
+    assert min(face_area(f) for f in occ_faces(sliver)) < 1e-5

@@ -31,7 +31,8 @@ from OCP.BRep import BRep_Builder, BRep_Tool
 from OCP.BRepAdaptor import BRepAdaptor_Curve, BRepAdaptor_Surface
 from OCP.BRepAlgoAPI import BRepAlgoAPI_Common
 from OCP.BRepBndLib import BRepBndLib
-from OCP.BRepBuilderAPI import BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex
+from OCP.BRepBuilderAPI import (BRepBuilderAPI_Copy, BRepBuilderAPI_MakeFace, BRepBuilderAPI_MakeVertex,
+                                BRepBuilderAPI_Transform)
 from OCP.BRepExtrema import BRepExtrema_DistShapeShape
 from OCP.BRepClass import BRepClass_FaceClassifier
 from OCP.BRepGProp import BRepGProp
@@ -47,7 +48,7 @@ from OCP.GeomAbs import (
 )
 from OCP.GCPnts import GCPnts_AbscissaPoint
 from OCP.GProp import GProp_GProps
-from OCP.gp import gp_Pnt, gp_Vec
+from OCP.gp import gp_Pnt, gp_Trsf, gp_Vec
 from OCP.IFSelect import IFSelect_RetDone
 from OCP.ShapeAnalysis import ShapeAnalysis_FreeBounds
 from OCP.ShapeFix import ShapeFix_Face
@@ -1128,6 +1129,12 @@ def _same_edge(ea, eb, tol, fractions=(0.125, 0.375, 0.5, 0.625, 0.875)):
 #: Relative agreement required between the complex's exact area of a face and OCC's.
 AREA_RTOL = 1e-9
 
+#: OCC's adaptive area (``SurfaceProperties`` to 1e-12) is relative to the terms it sums, each
+#: of the order of the model's size times an edge's length, not to the face's area: a sliver of
+#: 5.4e-6 in a sketch 5 across came out 1.15e-14 off its exact area (2e-9 of it). The agreement
+#: required also allows this times the model size times the face's boundary length.
+OCC_AREA_EPS = 1e-12
+
 
 class FaceCheck(NamedTuple):
     """One face of :func:`check_against_occ`: OCC's figures and the complex's."""
@@ -1157,6 +1164,16 @@ def face_measures(face, adaptive=True):
 def _area_copy(face):
     """OCC's copy of ``face``, whose edges store their (u, v) curves (see :func:`face_measures`)."""
     return TopoDS.Face_s(BRepBuilderAPI_Copy(face, True, False).Shape())
+
+
+def _centred(face):
+    """A copy of ``face`` moved so that its bounding box's centre is at the origin: OCC
+    integrates about its origin, and 1e7 away a disk's area came out 5e-9 relative off
+    (0.2827433402 for 0.2827433388)."""
+    b = _bbox(face)
+    move = gp_Trsf()
+    move.SetTranslation(gp_Vec(*map(float, -0.5 * (b[:3] + b[3:]))))
+    return TopoDS.Face_s(BRepBuilderAPI_Transform(face, move, True).Shape())
 
 
 def _gprop_area(face, adaptive):
@@ -1200,14 +1217,15 @@ def check_against_occ(curves, left, right, faces, origin, gap):
     from ..curves.measure import region_measures
 
     area, length = region_measures(curves, left, right, len(faces), origin)
+    size = model_size(faces)
     out = []
     for fi, f in enumerate(faces):
         copy, occ_len = _area_copy(f), _boundary_length(f)  # once, for both areas below
         occ_area = _gprop_area(copy, adaptive=False)
         slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
         if not abs(area[fi] - occ_area) <= slack:  # OCC's quick figure may be the one that is off
-            occ_area = _gprop_area(copy, adaptive=True)
-            slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
+            occ_area = _gprop_area(_area_copy(_centred(f)), adaptive=True)
+            slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len + OCC_AREA_EPS * size * occ_len
         out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))
         if not abs(area[fi] - occ_area) <= slack:
             raise CADError(
