@@ -250,7 +250,7 @@ def seg_seg(a, b, c, d):
     out_p = loc[i, np.arange(len(a))]
     if proper.any():
         with np.errstate(invalid="ignore", divide="ignore"):
-            s = o3 / (o3 - o4)
+            s = np.where(proper, o3 / (o3 - o4), 0.0)  # (inf or nan where not proper: unused)
         out_d = np.where(proper, 0.0, out_d)
         out_p = np.where(proper[:, None], a + s[:, None] * (b - a), out_p)
     return out_d, out_p
