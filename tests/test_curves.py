@@ -545,5 +545,5 @@ def test_measure_of_a_python_curve_with_a_kink_is_bounded():
 
     c = PyCurve(point, lambda t: np.array([1.0, math.copysign(1.0, t - 0.3)]), 0.0, 1.0)
     assert sweep(c) == pytest.approx(0.5 * (0.7 * 0.3 - 0.3 * 0.3), abs=1e-5)  # exact: 0.06
-    assert calls[0] <= 70_000  # 2 * 16 * (2 + 4 + ... + 2**11); 2**15 * 32 before
+    assert calls[0] <= 70_000  # 16 * (1 + 2 + ... + 2**11) = 65,520; 16 * (2**16 - 1) ~ 1M before
     assert length(c) == pytest.approx(math.sqrt(2), rel=1e-12)  # (straight halves: exact)
