@@ -270,3 +270,22 @@ def test_faces_whose_occ_area_is_rounded_mesh():
         m.verify()
         check_mesh(faces, m, plane=XY)
     assert min(face_area(f) for f in occ_faces(sliver)) < 1e-5
+
+
+def test_long_run_of_boundary_splits_does_not_overrun_the_relabel_list():
+    """Stress seed 8003505: a rectangle and two slots in mode="a", cleaned, meshed at the
+    defaults. Its long run of rule 11 and 12 splits before a relabelling listed triangle slots
+    again and again, past the list's array: heap corruption, the process aborted (also before
+    this stop's changes). Now the list is compacted when full; the mesh verifies and agrees
+    with OCC."""
+    import cadquery as cq
+
+    s = (cq.Sketch().push([(0.9734827382723803, -1.3369240693806126)])
+         .rect(2 * 1.4303073307810246, 1.4303073307810246).reset()
+         .push([(1.6251750522716817, -1.4652122349738939)])
+         .slot(2 * 1.688149014383161, 1.688149014383161).reset()
+         .push([(-0.4722766767929203, -1.3890623948968068)])
+         .slot(2 * 1.2203186610772927, 1.2203186610772927).reset().clean())
+    m = cl.mesh(s)
+    m.verify()
+    check_mesh(occ_faces(s), m, plane=XY)

@@ -63,10 +63,35 @@ def push_ball(st, p):
 
 @njit(cache=True, inline="always")
 def push_dirty(st, t):
+    """Mark triangle slot t UNKNOWN and list it for ``_regions.relabel_dirty``."""
     if st.treg[t] != S.UNKNOWN:
         st.treg[t] = S.UNKNOWN
+        if st.cnt[S.NDIRTY] == len(st.dirty):
+            _compact_dirty(st, t)
         st.dirty[st.cnt[S.NDIRTY]] = t
         st.cnt[S.NDIRTY] += 1
+
+
+@njit(cache=True)
+def _compact_dirty(st, t):
+    """Keep each listed slot that is still UNKNOWN once, t aside (its caller lists it next).
+
+    The list has a slot per triangle, but a slot can be listed again before the relabelling:
+    listed UNKNOWN, reused as a ghost (OUTSIDE) or by a triangle insertion (its region), then
+    listed by a later boundary insertion. The relabelling waits for the ball and subcurve queues
+    to empty, so on a long run of rule 11 and 12 splits the list outgrew its array and wrote
+    past it (stress seed 8003505: heap corruption, the process aborted). Distinct UNKNOWN slots
+    other than t are fewer than the slots, so after this there is room for t."""
+    st.cnt[S.STAMP] += 1
+    stamp = st.cnt[S.STAMP]
+    n = 0
+    for q in range(st.cnt[S.NDIRTY]):
+        u = st.dirty[q]
+        if u != t and st.treg[u] == S.UNKNOWN and st.mark[u] != stamp:
+            st.mark[u] = stamp
+            st.dirty[n] = u
+            n += 1
+    st.cnt[S.NDIRTY] = n
 
 
 @njit(cache=True, inline="always")
