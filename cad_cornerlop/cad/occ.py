@@ -256,25 +256,13 @@ def _check_simple_junctions(edges, tol):
         ends.append(_xyz(ad.Value(ad.LastParameter())))
     if len(ends) < 3:
         return
-    from scipy.spatial import cKDTree
+    from ..prcc.complex import _snap  # the complex's own merge of points within tol
 
-    ends = np.array(ends)
-    parent = np.arange(len(ends))
-
-    def find(i):
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i, j in cKDTree(ends).query_pairs(tol, output_type="ndarray"):
-        ri, rj = find(i), find(j)
-        parent[max(ri, rj)] = min(ri, rj)
-    roots = np.array([find(i) for i in range(len(ends))])
-    count = np.bincount(roots, minlength=len(ends))
+    pts, cluster, _ = _snap(np.array(ends), 1.0, tol)
+    count = np.bincount(cluster)
     worst = int(np.argmax(count))
     if count[worst] > 2:
-        x, y, z = ends[worst]
+        x, y, z = pts[worst]
         raise CADError(f"{int(count[worst])} ends of the loose edges meet at ({x:.6g}, {y:.6g}, {z:.6g}) "
                        "(loops touching there, a T-junction, or a side of two loops given twice): which "
                        "faces they bound is ambiguous, so none is made; pass faces or closed wires instead")
@@ -1217,13 +1205,14 @@ def check_against_occ(curves, left, right, faces, origin, gap):
     from ..curves.measure import region_measures
 
     area, length = region_measures(curves, left, right, len(faces), origin)
-    size = model_size(faces)
+    size = None  # the model's, for OCC's rounding: only once a face needs the adaptive figure
     out = []
     for fi, f in enumerate(faces):
         copy, occ_len = _area_copy(f), _boundary_length(f)  # once, for both areas below
         occ_area = _gprop_area(copy, adaptive=False)
         slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len
         if not abs(area[fi] - occ_area) <= slack:  # OCC's quick figure may be the one that is off
+            size = model_size(faces) if size is None else size
             occ_area = _gprop_area(_area_copy(_centred(f)), adaptive=True)
             slack = AREA_RTOL * occ_area + 4.0 * gap * occ_len + OCC_AREA_EPS * size * occ_len
         out.append(FaceCheck(occ_area, float(area[fi]), occ_len, float(length[fi])))

@@ -69,11 +69,7 @@ def _bound_side(pk, opts: Options, regmax) -> np.ndarray:
     bound next to it: the area bounds of the regions on its two sides, and ``size(x, y)`` at
     five points along its chord (after the tau pre-split a piece turns by at most tau, so the
     chord is near it); inf where there is none."""
-    amin = np.full(len(pk.t0), np.inf)
-    for side in (np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)):
-        ok = (side >= 0) & (side < len(regmax))
-        amin[ok] = np.minimum(amin[ok], regmax[side[ok]])
-    h = np.sqrt(amin / SQRT3_4)
+    h = np.sqrt(_side_min(pk, regmax) / SQRT3_4)
     if opts.size is not None and len(h):
         p = np.asarray(pk.points, float)
         ends = np.asarray(pk.ends, np.int64)
@@ -110,16 +106,22 @@ def _face_deflection(pk, pieces, n_reg) -> np.ndarray:
     the adaptive rule cost 12 s on a sketch with OCC offset curves evaluated in Python."""
     from ..curves.measure import region_measures
 
-    left, right = np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)
     p = np.asarray(pk.points, float)
     origin = 0.5 * (p.min(axis=0) + p.max(axis=0)) if len(p) else np.zeros(2)
-    area, length = region_measures(pieces, left, right, n_reg, tuple(map(float, origin)), quick=True)
+    area, length = region_measures(pieces, pk.left, pk.right, n_reg, tuple(map(float, origin)),
+                                   quick=True)
     with np.errstate(divide="ignore", invalid="ignore"):
         own = np.where(length > 0, FACE_DEFLECTION_REL * np.abs(area) / length, np.inf)
-    out = np.full(len(left), np.inf)
-    for side in (left, right):
-        ok = (side >= 0) & (side < n_reg)
-        out[ok] = np.minimum(out[ok], own[side[ok]])
+    return _side_min(pk, own)
+
+
+def _side_min(pk, per_region) -> np.ndarray:
+    """``(nc,)`` for each curve piece, the smaller of ``per_region`` of the regions on its two
+    sides (inf where neither side is a region)."""
+    out = np.full(len(pk.t0), np.inf)
+    for side in (np.asarray(pk.left, np.int64), np.asarray(pk.right, np.int64)):
+        ok = (side >= 0) & (side < len(per_region))
+        out[ok] = np.minimum(out[ok], per_region[side[ok]])
     return out
 
 
