@@ -3,7 +3,8 @@
 numba compiles a kernel the first time it is called, with the argument types of that call, and
 caches the machine code on disk (``cache=True``): in the package's ``__pycache__``, or, when that
 is not writable (a system-wide or read-only install), in the per-user cache directory numba falls
-back to (``~/.cache/numba``); ``NUMBA_CACHE_DIR`` overrides both. The cache files are written
+back to (``~/.cache/numba``); ``NUMBA_CACHE_DIR`` overrides both. A wheel also ships every kernel
+compiled (``_kernels/``, see ``_jit``), and a kernel is looked up there first. The cache files are written
 atomically (a temporary file renamed into place), so processes starting at once each compile
 what they need and the last writer wins; none reads a half-written file.
 
@@ -140,7 +141,7 @@ def _ready(d) -> bool:
     if d.signatures:
         return True
     try:
-        return bool(d._cache._cache_file._load_index())  # {} when absent or for an older source
+        return d._cache.has_entries()  # the wheel's bundle, or numba's cache for this source
     except (AttributeError, OSError, EOFError):
         return False
 
@@ -152,4 +153,37 @@ def compile_all() -> Report:
     ks = kernels()
     done = {k: d for k, d in ks.items() if _ready(d)}
     dirs = sorted({d._cache._cache_path for d in done.values() if hasattr(d._cache, "_cache_path")})
+    from . import _jit
+
+    if _jit.bundle_magic() is not None:  # a wheel's kernels (read only), looked up first
+        dirs.insert(0, _jit.BUNDLE)
     return Report(len(done), dirs, sorted(set(ks) - set(done) - TEST_ONLY))
+
+
+def make_bundle() -> Report:
+    """Compile every kernel of this package for numba's ``generic`` CPU and move the machine code
+    into ``_kernels/`` with its manifest (see ``_jit``): what a wheel ships.
+
+    The wheel build (``_build/backend.py``) runs this in a fresh process, on a writable copy of
+    the package that has no cache yet, with ``NUMBA_CPU_NAME=generic`` and no ``NUMBA_CACHE_DIR``:
+    the kernels then compile into that copy's ``__pycache__`` directories, which this empties.
+    """
+    import os
+
+    from . import _jit
+
+    if os.path.exists(_jit.BUNDLE):
+        raise RuntimeError(f"make_bundle: {_jit.BUNDLE} exists already")
+    _jit.portable_magic()  # the settings, checked before minutes of compiling
+    report = compile_all()
+    if report.missing:
+        raise RuntimeError(f"make_bundle: no workload reached {', '.join(report.missing)}")
+    _jit.write_bundle(kernels=report.n_kernels)
+    return Report(report.n_kernels, [_jit.BUNDLE], [])
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] != ["--bundle"]:
+        raise SystemExit("usage: python -m cad_cornerlop.precompile --bundle  (the wheel build's step)")
+    r = make_bundle()
+    print(f"{r.n_kernels} kernels bundled in {r.cache_dirs[0]}")

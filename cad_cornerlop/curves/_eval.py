@@ -28,7 +28,7 @@ An invalid bracket gives ``nan`` (``param_at_distance``) or the bisector fallbac
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 LINE, ARC, ELLIPSE, NURBS, PYTHON = 0, 1, 2, 3, 4
 

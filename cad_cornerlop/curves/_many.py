@@ -7,7 +7,7 @@ the refinement. ``points_at`` evaluates them all in one call with the same kerne
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from . import _eval
 from .base import PackedCurve

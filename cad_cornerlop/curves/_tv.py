@@ -37,7 +37,7 @@ superset, so still an upper bound. Every reliable vector adds its own angle unce
 import math
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ._eval import _find_span, _find_span_left
 

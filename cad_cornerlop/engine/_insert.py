@@ -13,7 +13,7 @@ itself. The state arrays are those of :mod:`._topology`.
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ._predicates import incircle, orient2d
 from ._topology import (  # noqa: F401  (re-exported: the refinement kernel's toolbox)

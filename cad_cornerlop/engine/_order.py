@@ -8,7 +8,7 @@ int64, so ordering costs a few linear passes.
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 _MAX_BITS = 16  # finest Hilbert grid: 2**16 cells per axis
 _CHUNK = 4  # grid bits consumed per table lookup

@@ -47,7 +47,7 @@ import math
 from itertools import permutations
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..errors import InputError
 

@@ -17,7 +17,7 @@ at index 2, so the edge to test afterwards is always edge 2 (the "link edge" of 
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 
 @njit(cache=True)

@@ -1,7 +1,7 @@
 """Delaunay triangulation of a point set: the public :func:`delaunay` and the batch :func:`build`."""
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..errors import InputError
 from ._insert import build_flips

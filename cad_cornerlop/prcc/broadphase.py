@@ -17,7 +17,7 @@ Overlap is closed (touching boxes overlap), as GEOS's envelope test. A box's cel
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 
 @njit(cache=True)

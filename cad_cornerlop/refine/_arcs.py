@@ -10,7 +10,7 @@ they are compiled only by the meshes that use them.
 import math
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..engine._predicates import indiametral
 from . import _state as S

@@ -8,7 +8,7 @@ and splits its curves again. Section 6's pseudo-input arcs around the balls are 
 import math
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from . import _state as S
 from ._construct import BALL_PER_LFS0

@@ -40,7 +40,7 @@ for more.
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from . import _state as S

@@ -15,8 +15,9 @@ another's curves.
 import threading
 from contextlib import contextmanager
 
-from numba import njit, objmode
+from numba import objmode
 
+from .._jit import njit
 from ..curves._eval import PYTHON as PYTHON_KIND  # kind 4; _smooth and _odt import it from here
 from ..curves._eval import curve_point, param_at_distance, split_angle, split_bisector
 

@@ -36,7 +36,7 @@ unboxes the state's arrays is most of a small kernel's compile time (measured 0.
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from . import _state as S
 from ._balls import lop_corners, nearest2, split_ball

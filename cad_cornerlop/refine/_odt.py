@@ -20,7 +20,7 @@ and the curve's edge-length bound. Then flips make the mesh Delaunay again.
 """
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from ._construct import sin2_min_angle

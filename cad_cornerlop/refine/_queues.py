@@ -8,7 +8,7 @@
   :func:`requeue_all` queue again what a later insertion or a smoothing pass may have freed.
 """
 
-from numba import njit
+from .._jit import njit
 
 from . import _state as S
 from ._construct import bad_bucket

@@ -7,7 +7,7 @@ flood across non-subcurve edges labels each component from the side of a curve o
 (:func:`_propagate`). Rule 13's insertions keep their triangle's region and need none of this.
 """
 
-from numba import njit
+from .._jit import njit
 
 from . import _state as S
 from ._queues import push_dirty, push_tri, size_area, tri_bucket

@@ -19,7 +19,7 @@ edge lengths: no trigonometry.
 import math
 
 import numpy as np
-from numba import njit
+from .._jit import njit
 
 from ..engine._predicates import incircle, indiametral, orient2d
 from ._construct import sin2_min_angle

@@ -20,7 +20,7 @@ and small triangles.)
 
 import math
 
-from numba import njit
+from .._jit import njit
 
 from ..engine._insert import cavity, locate
 from ..engine._predicates import indiametral

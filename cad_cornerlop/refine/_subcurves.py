@@ -10,7 +10,7 @@ is encroached; :func:`split_curve` is rule 12's split point.
 
 import math
 
-from numba import njit
+from .._jit import njit
 
 from ..engine._insert import cavity, fill_cavity, locate
 from ..engine._predicates import indiametral

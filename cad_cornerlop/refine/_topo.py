@@ -4,7 +4,7 @@ Edge ``i`` of triangle ``t`` joins ``tri[t, (i+1) % 3]`` and ``tri[t, (i+2) % 3]
 the triangle across it. Every vertex star is a closed cycle, thanks to the ghost triangles.
 """
 
-from numba import njit
+from .._jit import njit
 
 from ..engine._topology import vertex_index as vindex  # noqa: F401  (re-exported)
 

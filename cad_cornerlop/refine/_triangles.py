@@ -15,7 +15,7 @@ for rules 11-12 and never changes a region: the new triangles inherit the bad tr
 
 import math
 
-from numba import njit
+from .._jit import njit
 
 from ..engine._insert import cavity, fill_cavity, locate
 from . import _state as S

@@ -1,0 +1,165 @@
+"""The package's ``njit``: numba's, plus a read-only kernel bundle that a wheel ships.
+
+Every kernel is ``njit(cache=True)``: numba compiles it on first call and caches the machine code
+(the package's ``__pycache__``, else numba's per-user directory; ``NUMBA_CACHE_DIR`` overrides).
+A wheel built from this source (``_build/backend.py``) also carries ``_kernels/``: the cache
+``cornerlop compile`` fills, compiled for numba's ``generic`` CPU, so that it runs on any machine
+of the wheel's platform. A kernel is looked up there first, then in numba's own cache.
+
+The bundle is used only when its ``MANIFEST.json`` matches this process: the same numba, Python
+and LLVM target triple, and the same sources. The source digest covers every ``.py`` file of the
+package, not each kernel's own file as numba's index does: a cached caller carries its callees'
+machine code, so a kernel whose file is unchanged is stale when a file it calls into has changed.
+A bundle that does not match is ignored whole, and the kernels compile as they would without it.
+
+The ``generic`` code is as fast as code for the host CPU here, within the noise: the square with a
+256-gon hole at ``max_area=1e-6`` (proven preset) took 0.82-0.89 s against 0.85 s, best of 5 in
+alternating runs, 0.63-0.67 of Triangle's time against 0.62-0.66 (2026-12-25).
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import sys
+
+import numba
+from numba.core.caching import FunctionCache, IndexDataCacheFile
+from numba.core.dispatcher import Dispatcher
+
+PACKAGE = os.path.dirname(os.path.abspath(__file__))
+BUNDLE = os.path.join(PACKAGE, "_kernels")
+MANIFEST = "MANIFEST.json"
+
+
+def source_digest(root: str = PACKAGE) -> str:
+    """sha256 over the relative path and bytes of every ``.py`` file under ``root``."""
+    h = hashlib.sha256()
+    for dirpath, dirnames, files in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", "_kernels"))
+        for f in sorted(files):
+            if f.endswith(".py"):
+                path = os.path.join(dirpath, f)
+                h.update(os.path.relpath(path, root).replace(os.sep, "/").encode() + b"\0")
+                with open(path, "rb") as fh:
+                    h.update(hashlib.sha256(fh.read()).digest())
+    return h.hexdigest()
+
+
+def _triple() -> str:
+    from numba.core.registry import cpu_target
+
+    return cpu_target.target_context.codegen()._llvm_module.triple
+
+
+def this_process() -> dict:
+    """What a bundle must have been built for to be used here (all but the CPU)."""
+    return {"numba": numba.__version__, "python": list(sys.version_info[:2]),
+            "triple": _triple()}
+
+
+@functools.lru_cache(maxsize=None)
+def bundle_magic(bundle: str = BUNDLE):
+    """The codegen key (numba's ``magic_tuple``) the bundle's kernels were compiled under, or
+    None when there is no bundle or it does not match this process and these sources."""
+    try:
+        with open(os.path.join(bundle, MANIFEST)) as f:
+            m = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if any(m.get(k) != v for k, v in this_process().items()):
+        return None
+    if m.get("digest") != source_digest(os.path.dirname(bundle)):
+        return None
+    return tuple(m["magic"])
+
+
+def portable_magic() -> tuple:
+    """This process's codegen key, checked to be one a bundle can ship: machine code for numba's
+    ``generic`` CPU, cached in the source tree."""
+    from numba.core import config
+    from numba.core.registry import cpu_target
+
+    magic = cpu_target.target_context.codegen().magic_tuple()
+    if magic[1:] != ("generic", "") or config.CACHE_DIR:
+        raise RuntimeError("a kernel bundle needs NUMBA_CPU_NAME=generic, no NUMBA_CPU_FEATURES and "
+                           "no NUMBA_CACHE_DIR (the kernels must cache in the source tree)")
+    return magic
+
+
+def write_bundle(package: str = PACKAGE, **extra) -> int:
+    """Move the kernels cached in ``package``'s ``__pycache__`` directories into its bundle and
+    write the manifest (``extra`` goes into it too); returns the number of files moved. The
+    process must have compiled them for the ``generic`` CPU (``precompile.make_bundle``)."""
+    import shutil
+
+    magic = portable_magic()
+    bundle = os.path.join(package, "_kernels")
+    moved = 0
+    for dirpath, _, files in os.walk(package):
+        if os.path.basename(dirpath) != "__pycache__" or dirpath.startswith(bundle):
+            continue
+        dest = os.path.join(bundle, os.path.relpath(os.path.dirname(dirpath), package))
+        for f in files:
+            if f.endswith((".nbi", ".nbc")):
+                os.makedirs(dest, exist_ok=True)
+                shutil.move(os.path.join(dirpath, f), os.path.join(dest, f))
+                moved += 1
+    manifest = dict(this_process(), digest=source_digest(package), magic=list(magic),
+                    files=moved, **extra)
+    with open(os.path.join(bundle, MANIFEST), "w") as f:
+        json.dump(manifest, f, indent=1)
+    return moved
+
+
+class KernelCache(FunctionCache):
+    """numba's per-function cache, with the bundle looked up first (read only)."""
+
+    def __init__(self, py_func, bundle: str = BUNDLE):
+        super().__init__(py_func)
+        self._bundle = bundle
+        self._bundled = None  # the bundle's index for this kernel, opened on the first call
+
+    def _bundle_file(self):
+        if self._bundled is None:
+            self._bundled = False
+            magic = bundle_magic(self._bundle)
+            if magic is not None:
+                src = os.path.dirname(os.path.abspath(self._py_func.__code__.co_filename))
+                where = os.path.join(self._bundle, os.path.relpath(src, os.path.dirname(self._bundle)))
+                self._bundled = (magic, IndexDataCacheFile(
+                    where, self._impl.filename_base, self._impl.locator.get_source_stamp()))
+        return self._bundled
+
+    def has_entries(self) -> bool:
+        """Does the bundle or numba's cache hold machine code of this kernel's current source?"""
+        bundled = self._bundle_file()
+        return bool((bundled and bundled[1]._load_index()) or self._cache_file._load_index())
+
+    def load_overload(self, sig, target_context):
+        bundled = self._bundle_file()
+        if bundled:
+            magic, index = bundled
+            target_context.refresh()
+            with self._guard_against_spurious_io_errors():
+                _, _, code = self._index_key(sig, target_context.codegen())
+                data = index.load((sig, magic, code))
+                if data is not None:
+                    return self._impl.rebuild(target_context, data)
+        return super().load_overload(sig, target_context)
+
+
+def njit(**options):
+    """``numba.njit(**options)``, with :class:`KernelCache` when ``cache=True``."""
+    cache = options.pop("cache", False)
+    jit = numba.njit(**options)
+
+    def wrap(fn):
+        d = jit(fn)
+        if cache and isinstance(d, Dispatcher):  # NUMBA_DISABLE_JIT gives the function back
+            d._cache = KernelCache(d.py_func)
+        return d
+
+    return wrap
