@@ -1,6 +1,6 @@
 """Cold start: what a first run on a clean machine costs, in CPU seconds per stage.
 
-``python -m cad_cornerlop.bench coldstart [--profile N] [--keep DIR]``
+``python -m cad_cornerlop.bench coldstart [--profile N] [--keep DIR] [--wheel FILE]``
 
 Every stage runs in a fresh Python subprocess; the CPU time is the child's user + system time
 (``resource.getrusage(RUSAGE_CHILDREN)``), which a busy shared machine blurs far less than wall
@@ -17,9 +17,19 @@ share one compiled-kernel cache directory (``NUMBA_CACHE_DIR``), empty at the st
   (a separate empty cache from the import stage); goal <= 30 s beyond cadquery, aim 10;
 - warm: the same again with the cache the cold stage filled; goal <= 1.5 s beyond cadquery.
 
+"beyond" is a stage's CPU time less that of the ``import cadquery`` stage, two processes; the
+mesh stages also time themselves from after their own ``import cadquery`` ("in-process"), which
+the spread of CadQuery's import time (2.1-2.9 s in one hour here) does not blur.
+
 ``--profile N`` adds one more cold run of the plate that records numba's ``numba:compile``
 events and prints the N functions with the most compile time (self time: the nested compiles
 of the functions it calls are subtracted) and how many specialisations each got.
+
+``--wheel FILE`` measures an installed wheel instead of this source tree: a wheel built by
+``pip wheel --no-deps -w dist .`` carries every kernel compiled (``_build/backend.py``). It is
+installed (without its dependencies, which this environment has) into a fresh virtual
+environment that sees this one's packages, and the stages run there, from an empty numba cache;
+the first mesh also counts the kernels that compiled (none, when the bundle is used).
 """
 
 from __future__ import annotations
@@ -44,12 +54,16 @@ m = cl.mesh(sketch, max_area=0.01,
 assert m.n_triangles > 0
 """
 
+#: the plate, printing its CPU seconds from after ``import cadquery``
+TIMED = PLATE.replace("import cad_cornerlop as cl", "import time\n_t0 = time.process_time()\n"
+                      "import cad_cornerlop as cl") + "print(time.process_time() - _t0)\n"
+
 STAGES = {
     "base": "import numpy, numba, shapely",
     "import": "import cad_cornerlop",
     "names": "import cad_cornerlop as cl\nfor n in cl.__all__: getattr(cl, n)",
     "cadquery": "import cadquery",
-    "mesh": PLATE,
+    "mesh": TIMED,
 }
 
 PROFILE = """
@@ -91,11 +105,23 @@ for key, (t, n) in sorted(rows.items(), key=lambda kv: -kv[1][0]):
 """
 
 
-def _cpu(code, cache_dir, capture=False):
+COUNTED = """
+from numba.core import event
+compiles = []
+class Count(event.Listener):
+    def on_start(self, ev): compiles.append(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev): pass
+event.register("numba:compile", Count())
+""" + TIMED + """
+print(len(compiles))
+"""
+
+
+def _cpu(code, cache_dir, capture=False, python=sys.executable, cwd=None):
     """CPU seconds (user + system) of ``python -c code`` in a fresh process."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
+    out = subprocess.run([python, "-c", code], env=env, check=True, cwd=cwd,
                          stdout=subprocess.PIPE if capture else None, text=True)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -108,7 +134,10 @@ def main(argv=None):
     ap.add_argument("--profile", type=int, default=0, metavar="N",
                     help="also list the N functions that take the most compile time")
     ap.add_argument("--keep", metavar="DIR", help="put the caches under DIR and keep them")
+    ap.add_argument("--wheel", metavar="FILE", help="measure this wheel, installed in a fresh venv")
     ns = ap.parse_args(argv)
+    if ns.wheel:
+        return _wheel(os.path.abspath(ns.wheel))
     root = ns.keep or tempfile.mkdtemp(prefix="cornerlop_coldstart_")
     caches = {k: os.path.join(root, k) for k in ("import", "mesh", "profile")}
     for d in caches.values():
@@ -120,15 +149,17 @@ def main(argv=None):
     imp, _ = _cpu(STAGES["import"], caches["import"])
     names, _ = _cpu(STAGES["names"], caches["import"])
     cq, _ = _cpu(STAGES["cadquery"], caches["mesh"])
-    cold, _ = _cpu(STAGES["mesh"], caches["mesh"])
-    warm, _ = _cpu(STAGES["mesh"], caches["mesh"])
+    cold, cold_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True)
+    warm, warm_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True)
     print("stage                          CPU s   beyond   goal")
     print(f"import numpy, numba, shapely  {base:7.2f}")
     print(f"import cad_cornerlop (cold)   {imp:7.2f}            (loads none of them)")
     print(f"  and every public name       {names:7.2f}  {names - base:7.2f}   <= 3")
     print(f"import cadquery               {cq:7.2f}")
-    print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10)")
-    print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5")
+    print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10); "
+          f"in-process {float(cold_in):.2f}")
+    print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5; "
+          f"in-process {float(warm_in):.2f}")
     if ns.profile:
         _, out = _cpu(PROFILE.replace("TOP", str(ns.profile)), caches["profile"], capture=True)
         print(f"\ncompile time per function, cold first mesh (top {ns.profile}):")
@@ -136,5 +167,48 @@ def main(argv=None):
     if not ns.keep:
         import shutil
 
+        shutil.rmtree(root, ignore_errors=True)
+    return 0
+
+
+def _wheel(wheel):
+    """The stages for an installed wheel (``--wheel``)."""
+    import shutil
+
+    root = tempfile.mkdtemp(prefix="cornerlop_wheel_")
+    try:
+        venv = os.path.join(root, "venv")
+        subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", venv], check=True)
+        py = os.path.join(venv, "bin", "python")
+        subprocess.run([py, "-m", "pip", "install", "-q", "--no-deps", "--no-index", wheel],
+                       check=True)
+        caches = {k: os.path.join(root, k) for k in ("import", "mesh")}
+        for d in caches.values():
+            os.makedirs(d)
+        run = dict(python=py, cwd=root)  # cwd: no source tree on sys.path
+        _, where = _cpu("import cad_cornerlop, cad_cornerlop._jit as j\n"
+                        "print(cad_cornerlop.__file__, j.bundle_magic() is not None)",
+                        caches["import"], capture=True, **run)
+        path, bundled = where.split()
+        if not path.startswith(venv) or bundled != "True":
+            raise SystemExit(f"coldstart --wheel: imported {path}, bundle used: {bundled}")
+        base, _ = _cpu(STAGES["base"], caches["import"], **run)
+        imp, _ = _cpu(STAGES["import"], caches["import"], **run)
+        names, _ = _cpu(STAGES["names"], caches["import"], **run)
+        cq, _ = _cpu(STAGES["cadquery"], caches["mesh"], **run)
+        cold, out = _cpu(COUNTED, caches["mesh"], capture=True, **run)
+        cold_in, n = out.split()
+        warm, warm_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True, **run)
+        print(f"wheel {os.path.basename(wheel)}, installed in a fresh venv, empty numba cache")
+        print("stage                          CPU s   beyond   goal")
+        print(f"import numpy, numba, shapely  {base:7.2f}")
+        print(f"import cad_cornerlop (cold)   {imp:7.2f}            (loads none of them)")
+        print(f"  and every public name       {names:7.2f}  {names - base:7.2f}   <= 3")
+        print(f"import cadquery               {cq:7.2f}")
+        print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10); "
+              f"in-process {float(cold_in):.2f}; {int(n)} kernels compiled")
+        print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5; "
+              f"in-process {float(warm_in):.2f}")
+    finally:
         shutil.rmtree(root, ignore_errors=True)
     return 0
