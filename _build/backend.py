@@ -4,9 +4,11 @@
 compile every numba kernel into it (``python -m cad_cornerlop.precompile --bundle`` on the
 unpacked wheel, for numba's ``generic`` CPU): the wheel carries ``cad_cornerlop/_kernels/`` and
 is tagged for this Python and platform, since it now holds machine code. A first run from it
-compiles nothing (``cad_cornerlop/_jit.py`` says when the bundle is used). That costs the build
-about two and a half minutes of CPU. ``-C kernels=no`` (or ``CORNERLOP_WHEEL_KERNELS=0``)
-builds the plain pure-Python wheel instead, whose kernels compile on first use.
+compiles nothing (``cad_cornerlop/_jit.py`` says when the bundle is used), and its numba
+requirement is pinned to the numba that compiled it. That costs the build about two and a half
+minutes of CPU. Linux only, for now: elsewhere the plain wheel is built. ``-C kernels=no`` (or
+``CORNERLOP_WHEEL_KERNELS=0``) builds the plain pure-Python wheel, whose kernels compile on first
+use.
 
 Editable installs (``pip install -e .``, the README's set-up) and sdists are setuptools' own:
 a source checkout compiles its kernels on first use into its ``__pycache__``.
@@ -14,6 +16,7 @@ a source checkout compiles its kernels on first use into its ``__pycache__``.
 
 import base64
 import hashlib
+import json
 import os
 import re
 import shutil
@@ -35,19 +38,34 @@ def _with_kernels(config_settings) -> bool:
     return str(setting).lower() not in ("no", "0", "false")
 
 
-def _kernel_requires():
+def _name(spec: str) -> str:
+    """A requirement's project name, normalised as PEP 503 does (``Numba_X`` -> ``numba-x``)."""
+    m = re.match(r"\s*([A-Za-z0-9][A-Za-z0-9._-]*)", spec)
+    return re.sub(r"[-_.]+", "-", m.group(1)).lower() if m else ""
+
+
+def kernel_requires(dependencies) -> list:
+    """The entries of ``dependencies`` (``[project].dependencies``) for ``KERNEL_REQUIRES``, in
+    that order; a RuntimeError if one is missing or listed twice."""
+    found = [[d for d in dependencies if _name(d) == want] for want in KERNEL_REQUIRES]
+    if any(len(f) != 1 for f in found):
+        raise RuntimeError(f"backend: pyproject's dependencies must list each of {KERNEL_REQUIRES} "
+                           f"once (found {found})")
+    return [f[0] for f in found]
+
+
+def _pyproject_dependencies() -> list:
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10: tomli is in [build-system] requires for it
+        import tomli as tomllib
     here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    with open(os.path.join(here, "pyproject.toml")) as f:
-        text = f.read()
-    deps = re.search(r"^dependencies = \[(.*?)^\]", text, re.S | re.M).group(1)
-    found = re.findall(r'^\s*"((%s)\b[^"]*)"' % "|".join(KERNEL_REQUIRES), deps, re.M)
-    if len(found) != len(KERNEL_REQUIRES):
-        raise RuntimeError(f"backend: {KERNEL_REQUIRES} not all in pyproject's dependencies")
-    return [spec for spec, _ in found]
+    with open(os.path.join(here, "pyproject.toml"), "rb") as f:
+        return tomllib.load(f)["project"]["dependencies"]
 
 
 def get_requires_for_build_wheel(config_settings=None):
-    extra = _kernel_requires() if _with_kernels(config_settings) else []
+    extra = kernel_requires(_pyproject_dependencies()) if _with_kernels(config_settings) else []
     return _setuptools.get_requires_for_build_wheel(config_settings) + extra
 
 
@@ -63,23 +81,50 @@ def _record_line(root, rel):
     return f"{rel},sha256={digest},{len(data)}"
 
 
+def bundle_env(environ, tree) -> dict:
+    """The bundle step's environment: ``environ`` without its numba settings (a user's
+    ``NUMBA_OPT`` or ``NUMBA_CPU_FEATURES`` must not reach the shipped code), with the unpacked
+    wheel ``tree`` in front of its ``PYTHONPATH`` (behind it, pip's isolated build puts the build
+    requirements), compiling for the generic CPU without Intel's SVML (a library other machines
+    may lack)."""
+    env = {k: v for k, v in environ.items() if not k.startswith("NUMBA_")}
+    env.update(NUMBA_CPU_NAME="generic", NUMBA_DISABLE_INTEL_SVML="1", PYTHONDONTWRITEBYTECODE="1",
+               MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join([tree] + [p for p in [environ.get("PYTHONPATH")] if p]))
+    return env
+
+
 def _bundle(tree):
     """Compile the kernels of the unpacked wheel ``tree`` into its ``cad_cornerlop/_kernels``."""
-    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
-    env.update(NUMBA_CPU_NAME="generic", PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE="1",
-               MPLBACKEND="Agg")
     subprocess.run([sys.executable, "-m", "cad_cornerlop.precompile", "--bundle"], cwd=tree,
-                   env=env, check=True)
+                   env=bundle_env(os.environ, tree), check=True)
     for dirpath, dirnames, files in os.walk(tree, topdown=False):
         if os.path.basename(dirpath) == "__pycache__":
             shutil.rmtree(dirpath)
 
 
-def repack(tree, name, wheel_directory) -> str:
+def pin_numba(metadata: str, version: str) -> str:
+    """METADATA with its numba requirement replaced by ``numba==version``: the bundle is
+    used only with the numba it was compiled by, so the wheel must install that one."""
+    pinned, n = re.subn(r"^Requires-Dist: numba(?![A-Za-z0-9._-])[^;\n]*",
+                        f"Requires-Dist: numba=={version}", metadata, flags=re.M)
+    if n != 1:
+        raise RuntimeError(f"backend: {n} numba requirements in the wheel's METADATA, not 1")
+    return pinned
+
+
+def repack(tree, name, wheel_directory, numba_version=None) -> str:
     """Write the unpacked wheel ``tree`` (setuptools' wheel ``name``, now with machine code) as a
-    wheel tagged for this Python and platform, with a new RECORD; returns its file name."""
+    wheel tagged for this Python and platform, with a new RECORD (and numba pinned to
+    ``numba_version`` if given); returns its file name."""
     dist_version = name.rsplit("-", 3)[0]
     info = f"{dist_version}.dist-info"
+    if numba_version is not None:
+        path = os.path.join(tree, info, "METADATA")
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(pin_numba(text, numba_version))
     wheel_meta = os.path.join(tree, info, "WHEEL")
     with open(wheel_meta) as f:
         meta = f.read()
@@ -105,14 +150,22 @@ def repack(tree, name, wheel_directory) -> str:
 
 
 def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
-    name = _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
     if not _with_kernels(config_settings):
-        return name
-    pure = os.path.join(wheel_directory, name)
-    with tempfile.TemporaryDirectory(prefix="cornerlop_wheel_") as tree:
-        with zipfile.ZipFile(pure) as z:
+        return _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
+    if not sys.platform.startswith("linux"):
+        # the tag (macOS: universal2 for one architecture) and the target triple (macOS: with
+        # the OS release) are not worked out, nor tested, elsewhere: the kernels compile on use
+        print("cad_cornerlop: kernels are bundled into Linux wheels only; this one compiles them "
+              "on first use", file=sys.stderr)
+        return _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
+    with tempfile.TemporaryDirectory(prefix="cornerlop_wheel_") as work:
+        # setuptools' pure wheel goes to a scratch directory: a failed bundle step leaves no
+        # wheel without kernels where the wheel was asked for
+        name = _setuptools.build_wheel(work, config_settings, metadata_directory)
+        tree = os.path.join(work, "tree")
+        with zipfile.ZipFile(os.path.join(work, name)) as z:
             z.extractall(tree)
         _bundle(tree)
-        out = repack(tree, name, wheel_directory)
-    os.remove(pure)
-    return out
+        with open(os.path.join(tree, "cad_cornerlop", "_kernels", "MANIFEST.json")) as f:
+            numba_version = json.load(f)["numba"]
+        return repack(tree, name, wheel_directory, numba_version)

@@ -24,6 +24,7 @@ import hashlib
 import json
 import os
 import sys
+import warnings
 
 import numba
 from numba.core.caching import FunctionCache, IndexDataCacheFile
@@ -60,18 +61,37 @@ def this_process() -> dict:
             "triple": _triple()}
 
 
+class BundleWarning(RuntimeWarning):
+    """The wheel's compiled kernels cannot be used here; they compile on first use instead."""
+
+
+def _warn(bundle, why):
+    warnings.warn(f"cad_cornerlop: the compiled kernels in {bundle} {why}; the kernels compile on "
+                  "first use instead (a minute or two, cached after)", BundleWarning, stacklevel=3)
+
+
 @functools.lru_cache(maxsize=None)
 def bundle_magic(bundle: str = BUNDLE):
     """The codegen key (numba's ``magic_tuple``) the bundle's kernels were compiled under, or
-    None when there is no bundle or it does not match this process and these sources."""
+    None when there is no bundle or it does not match this process and these sources (a
+    :class:`BundleWarning` says which, once)."""
     try:
         with open(os.path.join(bundle, MANIFEST)) as f:
             m = json.load(f)
-    except (OSError, ValueError):
+    except FileNotFoundError:
+        return None  # a source checkout, or a wheel built without kernels
+    except (OSError, ValueError) as exc:
+        _warn(bundle, f"have an unreadable {MANIFEST} ({exc})")
         return None
-    if any(m.get(k) != v for k, v in this_process().items()):
+    if not isinstance(m, dict) or not isinstance(m.get("magic"), list) or len(m["magic"]) != 3:
+        _warn(bundle, f"have a {MANIFEST} without their codegen key")
         return None
+    for k, v in this_process().items():
+        if m.get(k) != v:
+            _warn(bundle, f"are for {k} {m.get(k)}, and this is {v}")
+            return None
     if m.get("digest") != source_digest(os.path.dirname(bundle)):
+        _warn(bundle, "were compiled from other sources (a file of the package has changed)")
         return None
     return tuple(m["magic"])
 
@@ -133,21 +153,35 @@ class KernelCache(FunctionCache):
                     where, self._impl.filename_base, self._impl.locator.get_source_stamp()))
         return self._bundled
 
+    def _bundle_failed(self, exc):
+        self._bundled = False
+        _warn(self._bundle, f"hold an unreadable file for {self._py_func.__qualname__} "
+                            f"({type(exc).__name__}: {exc})")
+
     def has_entries(self) -> bool:
         """Does the bundle or numba's cache hold machine code of this kernel's current source?"""
         bundled = self._bundle_file()
-        return bool((bundled and bundled[1]._load_index()) or self._cache_file._load_index())
+        if bundled:
+            try:
+                if bundled[1]._load_index():
+                    return True
+            except Exception as exc:  # a damaged file: pickle, EOF, OS errors
+                self._bundle_failed(exc)
+        return bool(self._cache_file._load_index())
 
     def load_overload(self, sig, target_context):
         bundled = self._bundle_file()
         if bundled:
             magic, index = bundled
             target_context.refresh()
-            with self._guard_against_spurious_io_errors():
-                _, _, code = self._index_key(sig, target_context.codegen())
-                data = index.load((sig, magic, code))
-                if data is not None:
-                    return self._impl.rebuild(target_context, data)
+            try:
+                with self._guard_against_spurious_io_errors():
+                    _, _, code = self._index_key(sig, target_context.codegen())
+                    data = index.load((sig, magic, code))
+                    if data is not None:
+                        return self._impl.rebuild(target_context, data)
+            except Exception as exc:  # a damaged file: compile, as without the bundle
+                self._bundle_failed(exc)
         return super().load_overload(sig, target_context)
 
 

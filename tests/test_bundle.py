@@ -1,10 +1,10 @@
 """The kernel bundle a wheel ships (``cad_cornerlop/_jit.py``, ``_build/backend.py``).
 
-A small package of two kernels in two files stands in for cad_cornerlop: its kernels are
-compiled for the ``generic`` CPU and bundled as the wheel build does, then loaded in fresh
-processes with an empty numba cache. The whole wheel (every kernel, installed in a fresh virtual
-environment) is ``python -m cad_cornerlop.bench coldstart --wheel``: minutes of compiling, so a
-benchmark, not a test.
+A small package stands in for cad_cornerlop: a kernel in its top directory calls one in a
+subpackage, both cached through ``_jit.KernelCache``. Its kernels are compiled for the
+``generic`` CPU and bundled as the wheel build does, then loaded in fresh processes with an
+empty numba cache. The whole wheel (every kernel, installed in a fresh virtual environment) is
+``python -m cad_cornerlop.bench coldstart --wheel``: minutes of compiling, so a benchmark.
 """
 
 import base64
@@ -28,7 +28,7 @@ KERNELS = {
         import os
         import numba
         from cad_cornerlop._jit import KernelCache
-        from inner import half
+        from sub.inner import half
 
         BUNDLE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "_kernels")
 
@@ -38,16 +38,23 @@ KERNELS = {
         outer = numba.njit(outer_py)
         outer._cache = KernelCache(outer_py, BUNDLE)
     """,
-    "inner.py": """
+    "sub/__init__.py": "",
+    "sub/inner.py": """
+        import os
         import numba
+        from cad_cornerlop._jit import KernelCache
 
-        @numba.njit
-        def half(x):
+        BUNDLE = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "_kernels")
+
+        def half_py(x):
             return x / 2.0
+
+        half = numba.njit(half_py)
+        half._cache = KernelCache(half_py, BUNDLE)
     """,
 }
 
-#: what a fresh process reports: the result, and whether the kernel compiled or was loaded
+#: what a fresh process reports: the results, what compiled, and the cache hits
 PROBE = """
 import json, sys
 from numba.core import event
@@ -57,8 +64,11 @@ class L(event.Listener):
     def on_end(self, ev): pass
 event.register("numba:compile", L())
 import outer
-print(json.dumps({"value": outer.outer(6.0), "compiled": compiled,
-                  "hits": sum(outer.outer.stats.cache_hits.values())}))
+from sub import inner
+value = outer.outer(6.0)
+print(json.dumps({"value": value, "half": inner.half(5.0), "compiled": compiled,
+                  "hits": sum(outer.outer.stats.cache_hits.values())
+                          + sum(inner.half.stats.cache_hits.values())}))
 """
 
 
@@ -68,73 +78,114 @@ def _run(pkg, code, **env):
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=e,
                        timeout=300, cwd=str(pkg))
     assert r.returncode == 0, r.stderr
-    return r.stdout
+    return r
 
 
 @pytest.fixture
 def bundled(tmp_path):
     """The small package, its kernels compiled for the generic CPU and bundled."""
     pkg = tmp_path / "pkg"
-    pkg.mkdir()
     for name, text in KERNELS.items():
+        (pkg / name).parent.mkdir(parents=True, exist_ok=True)
         (pkg / name).write_text(textwrap.dedent(text))
-    out = _run(pkg, "import outer; outer.outer(6.0)\n"
+    out = _run(pkg, "import outer; from sub import inner; outer.outer(6.0); inner.half(5.0)\n"
                     "from cad_cornerlop import _jit; print(_jit.write_bundle('.'))",
-               NUMBA_CPU_NAME="generic")
-    assert int(out) >= 2  # an index and a data file
+               NUMBA_CPU_NAME="generic").stdout
+    assert int(out) == 4  # an index and a data file per kernel
     return pkg
 
 
-def _probe(pkg, tmp_path):
+def _files(root):
+    return sorted(os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs)
+
+
+def _probe(pkg, tmp_path, code=PROBE):
     empty = tmp_path / f"cache{len(os.listdir(tmp_path))}"
     empty.mkdir()
-    return json.loads(_run(pkg, PROBE, NUMBA_CACHE_DIR=str(empty)))
+    r = _run(pkg, code, NUMBA_CACHE_DIR=str(empty))
+    return json.loads(r.stdout), r.stderr, empty
 
 
 def test_the_bundle_loads_on_the_host_cpu_without_compiling(bundled, tmp_path):
-    got = _probe(bundled, tmp_path)
-    assert got == {"value": 4.0, "compiled": [], "hits": 1}
+    got, err, cache = _probe(bundled, tmp_path)
+    assert got == {"value": 4.0, "half": 2.5, "compiled": [], "hits": 2} and err == ""
+    assert _files(cache) == []  # nothing compiled, nothing written
     manifest = json.loads((bundled / "_kernels" / "MANIFEST.json").read_text())
     assert manifest["magic"][1:] == ["generic", ""]
-    left = os.listdir(bundled / "__pycache__") if (bundled / "__pycache__").exists() else []
-    assert not [f for f in left if f.endswith((".nbi", ".nbc"))]  # all moved into the bundle
+    # each kernel's files under its own directory's place in the bundle
+    files = _files(bundled / "_kernels")
+    assert [f for f in files if f.startswith("sub" + os.sep)] == [
+        os.path.join("sub", f) for f in ("inner.half_py-8.py311.1.nbc", "inner.half_py-8.py311.nbi")]
+    for d in (bundled / "__pycache__", bundled / "sub" / "__pycache__"):
+        left = os.listdir(d) if d.exists() else []
+        assert not [f for f in left if f.endswith((".nbi", ".nbc"))]  # all moved into the bundle
+
+
+def test_has_entries_sees_the_bundle(bundled, tmp_path):
+    code = "import json, outer\nprint(json.dumps(outer.outer._cache.has_entries()))"
+    assert _probe(bundled, tmp_path, code)[0] is True
+    os.rename(bundled / "_kernels", tmp_path / "moved")
+    assert _probe(bundled, tmp_path, code)[0] is False
+
+
+def test_a_signature_the_bundle_lacks_compiles_into_numbas_cache(bundled, tmp_path):
+    before = {f: os.path.getmtime(bundled / "_kernels" / f) for f in _files(bundled / "_kernels")}
+    code = "import json, outer\nprint(json.dumps(outer.outer(6)))"  # an int: another signature
+    got, err, cache = _probe(bundled, tmp_path, code)
+    assert got == 4.0 and err == ""
+    assert [f for f in _files(cache) if f.endswith(".nbi")]  # saved where numba caches
+    assert {f: os.path.getmtime(bundled / "_kernels" / f) for f in _files(bundled / "_kernels")} == before
 
 
 def test_a_new_kernel_calling_a_bundled_one_compiles_and_links_it(bundled, tmp_path):
     """A kernel the bundle lacks (here one defined on the spot) compiles on the host CPU and
     takes the bundled callee's code."""
-    empty = tmp_path / "cache"
-    empty.mkdir()
-    code = ("import numba, outer\n"
+    code = ("import json, numba, outer\n"
             "twice = numba.njit(lambda x: 2.0 * outer.outer(x))\n"
-            "print(twice(6.0), sum(outer.outer.stats.cache_hits.values()))")
-    assert _run(bundled, code, NUMBA_CACHE_DIR=str(empty)).split() == ["8.0", "1"]
+            "print(json.dumps([twice(6.0), sum(outer.outer.stats.cache_hits.values())]))")
+    assert _probe(bundled, tmp_path, code)[0] == [8.0, 1]
 
 
 def test_without_the_bundle_it_compiles(bundled, tmp_path):
-    """The control: the same probe compiles when the bundle is gone."""
+    """The control: the same probe compiles when the bundle is gone, and says nothing."""
     os.rename(bundled / "_kernels", tmp_path / "moved")
-    got = _probe(bundled, tmp_path)
+    got, err, _ = _probe(bundled, tmp_path)
     assert got["value"] == 4.0 and "outer_py" in got["compiled"] and got["hits"] == 0
+    assert err == ""
 
 
 def test_a_changed_callee_file_retires_the_whole_bundle(bundled, tmp_path):
     """``outer.py`` is unchanged, so numba's own per-file index would still serve outer's
     machine code, which has the old ``half`` compiled in; the package digest refuses it."""
-    (bundled / "inner.py").write_text(textwrap.dedent(KERNELS["inner.py"]).replace("2.0", "3.0"))
-    got = _probe(bundled, tmp_path)
+    (bundled / "sub" / "inner.py").write_text(
+        textwrap.dedent(KERNELS["sub/inner.py"]).replace("2.0", "3.0"))
+    got, err, _ = _probe(bundled, tmp_path)
     assert got["value"] == 3.0 and "outer_py" in got["compiled"] and got["hits"] == 0
+    assert "BundleWarning" in err and "were compiled from other sources" in err
 
 
 @pytest.mark.parametrize("field, value", [("numba", "0.0.1"), ("triple", "aarch64-unknown-linux-gnu"),
                                           ("python", [2, 7])])
-def test_a_bundle_for_another_setup_is_ignored(bundled, tmp_path, field, value):
+def test_a_bundle_for_another_setup_is_ignored_with_a_warning(bundled, tmp_path, field, value):
     path = bundled / "_kernels" / "MANIFEST.json"
     manifest = json.loads(path.read_text())
     manifest[field] = value
     path.write_text(json.dumps(manifest))
-    got = _probe(bundled, tmp_path)
+    got, err, _ = _probe(bundled, tmp_path)
     assert got["value"] == 4.0 and "outer_py" in got["compiled"]
+    assert f"are for {field} {value}, and this is" in err
+
+
+@pytest.mark.parametrize("damage", ["data", "index", "manifest"])
+def test_a_damaged_bundle_compiles_instead_with_a_warning(bundled, tmp_path, damage):
+    kernels = bundled / "_kernels"
+    target = {"data": next(kernels.glob("outer.outer_py-*.nbc")),
+              "index": next(kernels.glob("outer.outer_py-*.nbi")),
+              "manifest": kernels / "MANIFEST.json"}[damage]
+    target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 3])
+    got, err, _ = _probe(bundled, tmp_path)
+    assert got["value"] == 4.0 and got["half"] == 2.5 and "outer_py" in got["compiled"]
+    assert "BundleWarning" in err and ("unreadable" in err), err
 
 
 def test_bundling_refuses_host_cpu_code(tmp_path):
@@ -142,8 +193,8 @@ def test_bundling_refuses_host_cpu_code(tmp_path):
     pkg.mkdir()
     code = ("from cad_cornerlop import _jit\ntry:\n    _jit.portable_magic()\n"
             "except RuntimeError as e:\n    print('refused:', e)\n")
-    assert _run(pkg, code).startswith("refused: a kernel bundle needs NUMBA_CPU_NAME=generic")
-    assert _run(pkg, code, NUMBA_CPU_NAME="generic") == ""
+    assert _run(pkg, code).stdout.startswith("refused: a kernel bundle needs NUMBA_CPU_NAME=generic")
+    assert _run(pkg, code, NUMBA_CPU_NAME="generic").stdout == ""
 
 
 def _backend():
@@ -161,6 +212,51 @@ def test_backend_requires_what_the_bundle_step_imports():
     extra = [r for r in with_kernels if r not in plain]
     assert [r.split(">")[0].split("=")[0] for r in extra] == ["numpy", "numba", "scipy", "shapely"]
     assert all(">=" in r for r in extra)  # pyproject's specifiers, not bare names
+
+
+def test_backend_requirement_names_match_exactly():
+    backend = _backend()
+    deps = ["numpy>=1", "Numba>=0.58", "scipy", "shapely >=2", "numba-progress>=1"]
+    assert backend.kernel_requires(deps) == ["numpy>=1", "Numba>=0.58", "scipy", "shapely >=2"]
+    with pytest.raises(RuntimeError, match="once"):  # shapely missing: numba-progress is not it
+        backend.kernel_requires(["numpy", "numba", "scipy", "numba-progress", "shapely-x"])
+    with pytest.raises(RuntimeError, match="once"):
+        backend.kernel_requires(["numpy", "numba", "numba>=1", "scipy", "shapely"])
+
+
+def test_backend_pins_the_numba_that_compiled_the_bundle():
+    backend = _backend()
+    meta = ("Name: cad_cornerlop\nRequires-Dist: numba-progress>=1\nRequires-Dist: numba>=0.58\n"
+            "Requires-Dist: numpy>=1.24\n")
+    assert backend.pin_numba(meta, "0.68.1") == meta.replace("numba>=0.58", "numba==0.68.1")
+    with pytest.raises(RuntimeError):
+        backend.pin_numba("Requires-Dist: numpy\n", "0.68.1")
+
+
+def test_backend_bundle_step_keeps_the_build_environment(tmp_path, monkeypatch):
+    """pip's isolated build hands its requirements over in PYTHONPATH: the bundle step must see
+    them behind the unpacked wheel, and none of the caller's numba settings."""
+    backend = _backend()
+    env = backend.bundle_env({"PYTHONPATH": "/build/env", "NUMBA_OPT": "0", "HOME": "/h"}, "/tree")
+    assert env["PYTHONPATH"] == os.pathsep.join(["/tree", "/build/env"])
+    assert env["NUMBA_CPU_NAME"] == "generic" and env["NUMBA_DISABLE_INTEL_SVML"] == "1"
+    assert "NUMBA_OPT" not in env and env["HOME"] == "/h"
+    # the step run for real on a stand-in package whose bundle step needs the build env
+    build_env, tree = tmp_path / "build_env", tmp_path / "tree"
+    build_env.mkdir()
+    (build_env / "only_in_build_env.py").write_text("VALUE = 7\n")
+    (tree / "cad_cornerlop").mkdir(parents=True)
+    (tree / "cad_cornerlop" / "__init__.py").write_text("")
+    (tree / "cad_cornerlop" / "precompile.py").write_text(
+        "import os, only_in_build_env\n"
+        "assert os.environ['NUMBA_CPU_NAME'] == 'generic' and 'NUMBA_OPT' not in os.environ\n"
+        "os.makedirs('cad_cornerlop/__pycache__')\n"
+        "open('cad_cornerlop/bundled.txt', 'w').write(str(only_in_build_env.VALUE))\n")
+    monkeypatch.setenv("PYTHONPATH", str(build_env))
+    monkeypatch.setenv("NUMBA_OPT", "0")
+    backend._bundle(str(tree))
+    assert (tree / "cad_cornerlop" / "bundled.txt").read_text() == "7"
+    assert not (tree / "cad_cornerlop" / "__pycache__").exists()  # the step's leftovers go
 
 
 def test_backend_wheel_is_platform_tagged_with_a_valid_record(tmp_path):
