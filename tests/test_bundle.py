@@ -295,3 +295,73 @@ def test_backend_wheel_is_platform_tagged_with_a_valid_record(tmp_path):
                         "--target", str(target), str(out / name)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert (target / "cad_cornerlop" / "_kernels" / "MANIFEST.json").exists()
+
+
+#: the README's CadQuery plate, meshed in a fresh process: the kernels that compiled, the mesh
+WHEEL_PROBE = """
+import hashlib, json
+import numpy as np
+from numba.core import event
+compiled = []
+class L(event.Listener):
+    def on_start(self, ev): compiled.append(ev.data["dispatcher"].py_func.__qualname__)
+    def on_end(self, ev): pass
+event.register("numba:compile", L())
+import cadquery as cq
+import cad_cornerlop as cl
+from cad_cornerlop import _jit
+sketch = (cq.Sketch().rect(4, 2).vertices().fillet(0.3)
+          .push([(-1, 0), (1, 0)]).circle(0.3, mode="s").reset())
+m = cl.mesh(sketch, max_area=0.01)
+m.verify()
+digest = hashlib.sha1(np.ascontiguousarray(m.points).tobytes()
+                      + np.ascontiguousarray(m.triangles).tobytes()).hexdigest()
+print(json.dumps({"file": cl.__file__, "bundle": _jit.bundle_magic() is not None,
+                  "compiled": compiled, "mesh": digest}))
+"""
+
+
+@pytest.mark.slow
+def test_the_wheel_end_to_end(tmp_path):
+    """pip builds the wheel (its isolated build environment, the bundle step, the repack), a
+    fresh virtual environment installs it, and the README plate meshes there from an empty
+    numba cache with no kernel compiled, the same mesh as this source tree's."""
+    import numba
+
+    constraints = tmp_path / "constraints.txt"  # the build env's numba: the one tested here
+    constraints.write_text(f"numba=={numba.__version__}\n")
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    dist = tmp_path / "dist"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(dist), ROOT],
+                       capture_output=True, text=True, timeout=1800,
+                       env=dict(env, PIP_CONSTRAINT=str(constraints)))
+    assert r.returncode == 0, r.stderr[-3000:]
+    (wheel,) = os.listdir(dist)
+    py = f"cp{sys.version_info[0]}{sys.version_info[1]}"
+    assert wheel.startswith(f"cad_cornerlop-0.1.0-{py}-{py}")
+    with zipfile.ZipFile(dist / wheel) as z:
+        meta = z.read("cad_cornerlop-0.1.0.dist-info/METADATA").decode()
+        manifest = json.loads(z.read("cad_cornerlop/_kernels/MANIFEST.json"))
+    assert f"Requires-Dist: numba=={numba.__version__}\n" in meta
+    assert manifest["numba"] == numba.__version__ and manifest["kernels"] > 100
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    vpy = str(venv / "bin" / "python")
+    r = subprocess.run([vpy, "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(dist / wheel)],
+                       capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    cache = tmp_path / "cache"
+    cache.mkdir()
+    r = subprocess.run([vpy, "-c", WHEEL_PROBE], capture_output=True, text=True, timeout=600,
+                       cwd=str(tmp_path), env=dict(env, NUMBA_CACHE_DIR=str(cache)))
+    assert r.returncode == 0, r.stderr
+    got = json.loads(r.stdout)
+    assert got["file"].startswith(str(venv)) and got["bundle"] is True
+    assert got["compiled"] == [] and _files(cache) == []
+    # the control: the source tree, host-CPU kernels (compiled or cached), the same mesh
+    here = subprocess.run([sys.executable, "-c", WHEEL_PROBE], capture_output=True, text=True,
+                          timeout=1800, cwd=ROOT, env=env)
+    assert here.returncode == 0, here.stderr
+    mine = json.loads(here.stdout)
+    assert mine["file"].startswith(ROOT) and mine["bundle"] is False
+    assert got["mesh"] == mine["mesh"]
