@@ -103,14 +103,48 @@ def _bundle(tree):
             shutil.rmtree(dirpath)
 
 
+_REQUIRES_DIST = re.compile(r"^Requires-Dist: ([A-Za-z0-9][A-Za-z0-9._-]*)(\[[^\]]*\])?([^;\n]*)(;[^\n]*)?$",
+                            re.M)
+
+
 def pin_numba(metadata: str, version: str) -> str:
-    """METADATA with its numba requirement replaced by ``numba==version``: the bundle is
-    used only with the numba it was compiled by, so the wheel must install that one."""
-    pinned, n = re.subn(r"^Requires-Dist: numba(?![A-Za-z0-9._-])[^;\n]*",
-                        f"Requires-Dist: numba=={version}", metadata, flags=re.M)
-    if n != 1:
-        raise RuntimeError(f"backend: {n} numba requirements in the wheel's METADATA, not 1")
+    """METADATA with its numba requirement replaced by ``numba==version`` (its extras and
+    environment marker kept): the bundle is used only with the numba it was compiled by, so the
+    wheel must install that one."""
+    hits = []
+
+    def pin(m):
+        if _name(m.group(1)) != "numba":
+            return m.group(0)
+        hits.append(m.group(0))
+        marker = f" ; {m.group(4)[1:].strip()}" if m.group(4) else ""
+        return f"Requires-Dist: {m.group(1)}{m.group(2) or ''}=={version}{marker}"
+
+    pinned = _REQUIRES_DIST.sub(pin, metadata)
+    if len(hits) != 1:
+        raise RuntimeError(f"backend: {len(hits)} numba requirements in the wheel's METADATA, not 1")
     return pinned
+
+
+def _bundles() -> bool:
+    # the tag (macOS: universal2 for one architecture) and the target triple (macOS: with the
+    # OS release) are not worked out, nor tested, elsewhere: there the kernels compile on use
+    return sys.platform.startswith("linux")
+
+
+def prepare_metadata_for_build_wheel(metadata_directory, config_settings=None):
+    """setuptools' metadata, with numba pinned as the wheel will pin it: pip resolves the
+    dependencies from this, before the wheel exists."""
+    name = _setuptools.prepare_metadata_for_build_wheel(metadata_directory, config_settings)
+    if _with_kernels(config_settings) and _bundles():
+        from importlib.metadata import version
+
+        path = os.path.join(metadata_directory, name, "METADATA")
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(pin_numba(text, version("numba")))
+    return name
 
 
 def repack(tree, name, wheel_directory, numba_version=None) -> str:
@@ -152,12 +186,12 @@ def repack(tree, name, wheel_directory, numba_version=None) -> str:
 def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
     if not _with_kernels(config_settings):
         return _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
-    if not sys.platform.startswith("linux"):
-        # the tag (macOS: universal2 for one architecture) and the target triple (macOS: with
-        # the OS release) are not worked out, nor tested, elsewhere: the kernels compile on use
+    if not _bundles():
         print("cad_cornerlop: kernels are bundled into Linux wheels only; this one compiles them "
               "on first use", file=sys.stderr)
         return _setuptools.build_wheel(wheel_directory, config_settings, metadata_directory)
+    from importlib.metadata import version
+
     with tempfile.TemporaryDirectory(prefix="cornerlop_wheel_") as work:
         # setuptools' pure wheel goes to a scratch directory: a failed bundle step leaves no
         # wheel without kernels where the wheel was asked for
@@ -165,7 +199,13 @@ def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
         tree = os.path.join(work, "tree")
         with zipfile.ZipFile(os.path.join(work, name)) as z:
             z.extractall(tree)
+        meta = os.path.join(tree, f"{name.rsplit('-', 3)[0]}.dist-info", "METADATA")
+        with open(meta, encoding="utf-8") as f:
+            pin_numba(f.read(), "0")  # fails now, not after minutes of compiling
         _bundle(tree)
         with open(os.path.join(tree, "cad_cornerlop", "_kernels", "MANIFEST.json")) as f:
             numba_version = json.load(f)["numba"]
+        if numba_version != version("numba"):  # the numba prepare_metadata pinned
+            raise RuntimeError(f"backend: the bundle was compiled by numba {numba_version}, and "
+                               f"this build environment has {version('numba')}")
         return repack(tree, name, wheel_directory, numba_version)

@@ -61,6 +61,7 @@ def _cache_fallback():
 _cache_fallback()
 
 from .errors import (  # noqa: E402  (stdlib only)
+    BundleWarning,
     CADError,
     CornerlopError,
     FormatError,
@@ -94,6 +95,7 @@ __all__ = [
     "Options",
     "PRCC",
     "PROVEN_MIN_ANGLE",
+    "BundleWarning",
     "CADError",
     "CornerlopError",
     "FormatError",

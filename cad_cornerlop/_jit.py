@@ -10,7 +10,9 @@ The bundle is used only when its ``MANIFEST.json`` matches this process: the sam
 and LLVM target triple, and the same sources. The source digest covers every ``.py`` file of the
 package, not each kernel's own file as numba's index does: a cached caller carries its callees'
 machine code, so a kernel whose file is unchanged is stale when a file it calls into has changed.
-A bundle that does not match is ignored whole, and the kernels compile as they would without it.
+A bundle that does not match is ignored whole, and the kernels compile as they would without it;
+a damaged file, the one kernel. Either gives one :class:`BundleWarning` per process, when a
+kernel then compiles.
 
 The ``generic`` code is as fast as code for the host CPU here, within the noise: the square with a
 256-gon hole at ``max_area=1e-6`` (proven preset) took 0.82-0.89 s against 0.85 s, best of 5 in
@@ -29,6 +31,8 @@ import warnings
 import numba
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
+
+from .errors import BundleWarning  # noqa: F401  (raised here; public in the package)
 
 PACKAGE = os.path.dirname(os.path.abspath(__file__))
 BUNDLE = os.path.join(PACKAGE, "_kernels")
@@ -56,42 +60,49 @@ def _triple() -> str:
 
 
 def this_process() -> dict:
-    """What a bundle must have been built for to be used here (all but the CPU)."""
+    """What a bundle must have been built for to be used here (all but the CPU). NumPy's major
+    version too: numba types some operations by it (NumPy 2 changed scalar promotion)."""
+    import numpy
+
     return {"numba": numba.__version__, "python": list(sys.version_info[:2]),
-            "triple": _triple()}
+            "numpy": int(numpy.__version__.split(".")[0]), "triple": _triple()}
 
 
-class BundleWarning(RuntimeWarning):
-    """The wheel's compiled kernels cannot be used here; they compile on first use instead."""
+#: why the bundle is not used (set once per process by :func:`bundle_magic`), warned about
+#: only when a kernel then has to compile: a process whose kernels are all in numba's own cache
+#: by now has nothing to be told
+_unused = {}
+_warned = set()
 
 
-def _warn(bundle, why):
-    warnings.warn(f"cad_cornerlop: the compiled kernels in {bundle} {why}; the kernels compile on "
-                  "first use instead (a minute or two, cached after)", BundleWarning, stacklevel=3)
+def _warn_once(what, message):
+    if what not in _warned:
+        _warned.add(what)
+        warnings.warn(f"cad_cornerlop: {message}", BundleWarning, stacklevel=4)
 
 
 @functools.lru_cache(maxsize=None)
 def bundle_magic(bundle: str = BUNDLE):
     """The codegen key (numba's ``magic_tuple``) the bundle's kernels were compiled under, or
-    None when there is no bundle or it does not match this process and these sources (a
-    :class:`BundleWarning` says which, once)."""
+    None when there is no bundle or it does not match this process and these sources (the
+    reason is kept for a :class:`BundleWarning`)."""
     try:
         with open(os.path.join(bundle, MANIFEST)) as f:
             m = json.load(f)
     except FileNotFoundError:
         return None  # a source checkout, or a wheel built without kernels
     except (OSError, ValueError) as exc:
-        _warn(bundle, f"have an unreadable {MANIFEST} ({exc})")
+        _unused[bundle] = f"its {MANIFEST} is unreadable ({exc})"
         return None
     if not isinstance(m, dict) or not isinstance(m.get("magic"), list) or len(m["magic"]) != 3:
-        _warn(bundle, f"have a {MANIFEST} without their codegen key")
+        _unused[bundle] = f"its {MANIFEST} has no codegen key"
         return None
     for k, v in this_process().items():
         if m.get(k) != v:
-            _warn(bundle, f"are for {k} {m.get(k)}, and this is {v}")
+            _unused[bundle] = f"it was compiled for {k} {m.get(k)}, and this is {v}"
             return None
     if m.get("digest") != source_digest(os.path.dirname(bundle)):
-        _warn(bundle, "were compiled from other sources (a file of the package has changed)")
+        _unused[bundle] = "it was compiled from other sources (a file of the package has changed)"
         return None
     return tuple(m["magic"])
 
@@ -155,8 +166,18 @@ class KernelCache(FunctionCache):
 
     def _bundle_failed(self, exc):
         self._bundled = False
-        _warn(self._bundle, f"hold an unreadable file for {self._py_func.__qualname__} "
-                            f"({type(exc).__name__}: {exc})")
+        _warn_once(("damaged", self._bundle), f"the compiled kernels in {self._bundle} hold a "
+                   f"damaged file, for {self._py_func.__qualname__} ({type(exc).__name__}: {exc}); "
+                   "that kernel compiles instead (cached on disk after)")
+
+    def _bundled_entry(self, key):
+        """The bundle's data for ``key``, None if it has none; a damaged or missing file (one
+        the index lists) raises. (numba's ``IndexDataCacheFile.load`` would take a missing data
+        file for a miss; the index and data helpers are numba's own, whose version the bundle
+        pins.)"""
+        index = self._bundled[1]
+        name = index._load_index().get(key)
+        return None if name is None else index._load_data(name)
 
     def has_entries(self) -> bool:
         """Does the bundle or numba's cache hold machine code of this kernel's current source?"""
@@ -165,24 +186,28 @@ class KernelCache(FunctionCache):
             try:
                 if bundled[1]._load_index():
                     return True
-            except Exception as exc:  # a damaged file: pickle, EOF, OS errors
+            except Exception as exc:  # unpickling a damaged index: any of a dozen types
                 self._bundle_failed(exc)
         return bool(self._cache_file._load_index())
 
     def load_overload(self, sig, target_context):
         bundled = self._bundle_file()
         if bundled:
-            magic, index = bundled
             target_context.refresh()
+            _, _, code = self._index_key(sig, target_context.codegen())
             try:
-                with self._guard_against_spurious_io_errors():
-                    _, _, code = self._index_key(sig, target_context.codegen())
-                    data = index.load((sig, magic, code))
-                    if data is not None:
-                        return self._impl.rebuild(target_context, data)
+                data = self._bundled_entry((sig, bundled[0], code))
+                if data is not None:
+                    return self._impl.rebuild(target_context, data)
             except Exception as exc:  # a damaged file: compile, as without the bundle
                 self._bundle_failed(exc)
-        return super().load_overload(sig, target_context)
+        data = super().load_overload(sig, target_context)
+        if data is None and self._bundle in _unused:  # about to compile what the bundle has
+            _warn_once(("unused", self._bundle),
+                       f"the compiled kernels in {self._bundle} are not used: {_unused[self._bundle]}; "
+                       "the kernels compile on first use instead, as in a source checkout "
+                       "(a minute or so, cached on disk after)")
+        return data
 
 
 def njit(**options):

@@ -307,7 +307,11 @@ COMPILING = "compiling the meshing kernels, first run only (cached on disk after
 
 class _CompileWatch:
     """Tells the user, once, when numba starts compiling a kernel, and adds up the wall time of
-    the compilations (the outermost ones: a kernel's compile includes its callees')."""
+    the compilations (the outermost ones: a kernel's compile includes its callees').
+
+    The ``objmode`` blocks that call Python-evaluated curves back (``refine/_curves.py``) are
+    not cached by numba and compile in every process that meets such a curve (about 0.1 s): on
+    their own they are neither "first run only" nor compile time, and are left out."""
 
     def __init__(self, args):
         self.args = args
@@ -315,8 +319,15 @@ class _CompileWatch:
         self._depth = 0
         self._start = 0.0
         self._told = False
+        self._skipped = []  # per open event: left out (an objmode block on its own)
 
     def on_start(self, event):
+        from numba.core.dispatcher import LiftedCode
+
+        skip = self._depth == 0 and isinstance(event.data.get("dispatcher"), LiftedCode)
+        self._skipped.append(skip)
+        if skip:
+            return
         if self._depth == 0:
             self._start = time.perf_counter()
             if not self._told and not self.args.quiet:
@@ -327,6 +338,8 @@ class _CompileWatch:
         self._depth += 1
 
     def on_end(self, event):
+        if self._skipped.pop():
+            return
         self._depth -= 1
         if self._depth == 0:
             self.seconds += time.perf_counter() - self._start

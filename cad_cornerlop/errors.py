@@ -49,3 +49,9 @@ class CADError(CornerlopError):
 
 class FormatError(CornerlopError):
     """A file that cannot be written or read (unknown extension, malformed content)."""
+
+
+class BundleWarning(RuntimeWarning):
+    """The kernels compiled into the wheel (``cad_cornerlop/_kernels``) cannot be used here, for
+    the reason the message gives: those kernels compile on first use instead, as in a source
+    checkout. Shown once per process, and only when a kernel does compile."""

@@ -3,8 +3,9 @@
 A small package stands in for cad_cornerlop: a kernel in its top directory calls one in a
 subpackage, both cached through ``_jit.KernelCache``. Its kernels are compiled for the
 ``generic`` CPU and bundled as the wheel build does, then loaded in fresh processes with an
-empty numba cache. The whole wheel (every kernel, installed in a fresh virtual environment) is
-``python -m cad_cornerlop.bench coldstart --wheel``: minutes of compiling, so a benchmark.
+empty numba cache. The backend's pieces are tested one by one, and the whole wheel in
+``test_the_wheel_end_to_end`` (slow: pip builds it, minutes of compiling); its timings are
+``python -m cad_cornerlop.bench coldstart --wheel``.
 """
 
 import base64
@@ -99,11 +100,12 @@ def _files(root):
     return sorted(os.path.relpath(os.path.join(d, f), root) for d, _, fs in os.walk(root) for f in fs)
 
 
-def _probe(pkg, tmp_path, code=PROBE):
-    empty = tmp_path / f"cache{len(os.listdir(tmp_path))}"
-    empty.mkdir()
-    r = _run(pkg, code, NUMBA_CACHE_DIR=str(empty))
-    return json.loads(r.stdout), r.stderr, empty
+def _probe(pkg, tmp_path, code=PROBE, cache=None):
+    if cache is None:
+        cache = tmp_path / f"cache{len(os.listdir(tmp_path))}"
+        cache.mkdir()
+    r = _run(pkg, code, NUMBA_CACHE_DIR=str(cache))
+    return json.loads(r.stdout), r.stderr, cache
 
 
 def test_the_bundle_loads_on_the_host_cpu_without_compiling(bundled, tmp_path):
@@ -161,31 +163,49 @@ def test_a_changed_callee_file_retires_the_whole_bundle(bundled, tmp_path):
         textwrap.dedent(KERNELS["sub/inner.py"]).replace("2.0", "3.0"))
     got, err, _ = _probe(bundled, tmp_path)
     assert got["value"] == 3.0 and "outer_py" in got["compiled"] and got["hits"] == 0
-    assert "BundleWarning" in err and "were compiled from other sources" in err
+    assert "BundleWarning" in err and "compiled from other sources" in err
 
 
 @pytest.mark.parametrize("field, value", [("numba", "0.0.1"), ("triple", "aarch64-unknown-linux-gnu"),
-                                          ("python", [2, 7])])
-def test_a_bundle_for_another_setup_is_ignored_with_a_warning(bundled, tmp_path, field, value):
+                                          ("python", [2, 7]), ("numpy", 1)])
+def test_a_bundle_for_another_setup_warns_when_it_compiles(bundled, tmp_path, field, value):
     path = bundled / "_kernels" / "MANIFEST.json"
     manifest = json.loads(path.read_text())
     manifest[field] = value
     path.write_text(json.dumps(manifest))
-    got, err, _ = _probe(bundled, tmp_path)
+    got, err, cache = _probe(bundled, tmp_path)
     assert got["value"] == 4.0 and "outer_py" in got["compiled"]
-    assert f"are for {field} {value}, and this is" in err
+    assert err.count("BundleWarning") == 1 and f"compiled for {field} {value}, and this is" in err
+    # the next process finds the kernels in numba's cache: nothing compiles, nothing to say
+    again, err2, _ = _probe(bundled, tmp_path, cache=cache)
+    assert again["compiled"] == [] and again["hits"] == 2 and err2 == ""
 
 
-@pytest.mark.parametrize("damage", ["data", "index", "manifest"])
+@pytest.mark.parametrize("damage", ["data", "index", "manifest", "missing data"])
 def test_a_damaged_bundle_compiles_instead_with_a_warning(bundled, tmp_path, damage):
     kernels = bundled / "_kernels"
     target = {"data": next(kernels.glob("outer.outer_py-*.nbc")),
               "index": next(kernels.glob("outer.outer_py-*.nbi")),
-              "manifest": kernels / "MANIFEST.json"}[damage]
-    target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 3])
+              "manifest": kernels / "MANIFEST.json",
+              "missing data": next(kernels.glob("outer.outer_py-*.nbc"))}[damage]
+    if damage == "missing data":  # numba's own loader takes this for a miss, silently
+        target.unlink()
+    else:
+        target.write_bytes(target.read_bytes()[: len(target.read_bytes()) // 3])
     got, err, _ = _probe(bundled, tmp_path)
     assert got["value"] == 4.0 and got["half"] == 2.5 and "outer_py" in got["compiled"]
-    assert "BundleWarning" in err and ("unreadable" in err), err
+    assert err.count("BundleWarning") == 1, err
+    assert ("unreadable" if damage == "manifest" else "damaged file, for outer_py") in err, err
+    if damage != "manifest":
+        assert "half_py" not in got["compiled"]  # the undamaged kernel still loads
+
+
+def test_has_entries_of_a_damaged_index_warns_and_is_false(bundled, tmp_path):
+    index = next((bundled / "_kernels").glob("outer.outer_py-*.nbi"))
+    index.write_bytes(index.read_bytes()[:20])
+    code = "import json, outer\nprint(json.dumps(outer.outer._cache.has_entries()))"
+    got, err, _ = _probe(bundled, tmp_path, code)
+    assert got is False and "damaged file, for outer_py" in err
 
 
 def test_bundling_refuses_host_cpu_code(tmp_path):
@@ -205,7 +225,8 @@ def _backend():
     return mod
 
 
-def test_backend_requires_what_the_bundle_step_imports():
+def test_backend_requires_what_the_bundle_step_imports(monkeypatch):
+    monkeypatch.delenv("CORNERLOP_WHEEL_KERNELS", raising=False)
     backend = _backend()
     with_kernels = backend.get_requires_for_build_wheel()
     plain = backend.get_requires_for_build_wheel({"kernels": "no"})
@@ -229,8 +250,52 @@ def test_backend_pins_the_numba_that_compiled_the_bundle():
     meta = ("Name: cad_cornerlop\nRequires-Dist: numba-progress>=1\nRequires-Dist: numba>=0.58\n"
             "Requires-Dist: numpy>=1.24\n")
     assert backend.pin_numba(meta, "0.68.1") == meta.replace("numba>=0.58", "numba==0.68.1")
+    odd = 'Requires-Dist: Numba[svml]>=0.58 ; python_version >= "3.10"\n'
+    assert backend.pin_numba(odd, "0.68.1") == 'Requires-Dist: Numba[svml]==0.68.1 ; python_version >= "3.10"\n'
     with pytest.raises(RuntimeError):
-        backend.pin_numba("Requires-Dist: numpy\n", "0.68.1")
+        backend.pin_numba("Requires-Dist: numpy\nRequires-Dist: numba-progress\n", "0.68.1")
+
+
+def test_backend_metadata_pins_numba_before_the_wheel_exists(tmp_path, monkeypatch):
+    """pip resolves dependencies from prepare_metadata_for_build_wheel, not from the wheel: an
+    unpinned numba there would keep an installed older numba, and the bundle unused."""
+    import numba
+
+    monkeypatch.delenv("CORNERLOP_WHEEL_KERNELS", raising=False)
+    monkeypatch.chdir(ROOT)
+    backend = _backend()
+    for settings, want in ((None, f"Requires-Dist: numba=={numba.__version__}\n"),
+                           ({"kernels": "no"}, "Requires-Dist: numba>=")):
+        out = tmp_path / str(bool(settings))
+        out.mkdir()
+        info = backend.prepare_metadata_for_build_wheel(str(out), settings)
+        assert want in (out / info / "METADATA").read_text(), settings
+
+
+def test_backend_leaves_no_wheel_when_the_bundle_step_fails(tmp_path, monkeypatch):
+    monkeypatch.delenv("CORNERLOP_WHEEL_KERNELS", raising=False)
+    backend = _backend()
+
+    def pure_wheel(directory, *args):
+        name = "cad_cornerlop-0.1.0-py3-none-any.whl"
+        with zipfile.ZipFile(os.path.join(directory, name), "w") as z:
+            z.writestr("cad_cornerlop-0.1.0.dist-info/METADATA", "Requires-Dist: numba>=0.58\n")
+        return name
+
+    def broken(tree):
+        raise subprocess.CalledProcessError(1, "precompile --bundle")
+
+    monkeypatch.setattr(backend._setuptools, "build_wheel", pure_wheel)
+    monkeypatch.setattr(backend, "_bundle", broken)
+    out = tmp_path / "dist"
+    out.mkdir()
+    with pytest.raises(subprocess.CalledProcessError):
+        backend.build_wheel(str(out))
+    assert os.listdir(out) == []
+    # the control, and the platforms without bundles: the pure wheel, where it was asked for
+    monkeypatch.setattr(backend, "_bundles", lambda: False)
+    assert backend.build_wheel(str(out)) == "cad_cornerlop-0.1.0-py3-none-any.whl"
+    assert os.listdir(out) == ["cad_cornerlop-0.1.0-py3-none-any.whl"]
 
 
 def test_backend_bundle_step_keeps_the_build_environment(tmp_path, monkeypatch):
@@ -321,21 +386,50 @@ print(json.dumps({"file": cl.__file__, "bundle": _jit.bundle_magic() is not None
 """
 
 
+def _run_group(cmd, timeout, **kw):
+    """``cmd`` in a session of its own, killed whole on a timeout (pip's bundle step is a
+    grandchild that would go on compiling)."""
+    import signal
+
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         start_new_session=True, **kw)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(p.pid, signal.SIGKILL)
+        p.communicate()
+        raise
+    return p.returncode, out, err
+
+
 @pytest.mark.slow
 def test_the_wheel_end_to_end(tmp_path):
     """pip builds the wheel (its isolated build environment, the bundle step, the repack), a
     fresh virtual environment installs it, and the README plate meshes there from an empty
     numba cache with no kernel compiled, the same mesh as this source tree's."""
+    import shutil
+
     import numba
 
+    pytest.importorskip("cadquery")
+    # a copy of the sources, as a fresh clone has them: the build writes build/ and egg-info
+    src = tmp_path / "src"
+    src.mkdir()
+    for f in ("pyproject.toml", "README.md", "MANIFEST.in"):
+        shutil.copy(os.path.join(ROOT, f), src / f)
+    for d in ("cad_cornerlop", "_build"):
+        shutil.copytree(os.path.join(ROOT, d), src / d, ignore=shutil.ignore_patterns(
+            "__pycache__", "_kernels", "*.nbi", "*.nbc"))
     constraints = tmp_path / "constraints.txt"  # the build env's numba: the one tested here
     constraints.write_text(f"numba=={numba.__version__}\n")
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "PYTHONPATH"))}
+    env = {k: v for k, v in os.environ.items()
+           if not k.startswith(("NUMBA_", "PIP_", "CORNERLOP_", "PYTHONPATH"))}
     dist = tmp_path / "dist"
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(dist), ROOT],
-                       capture_output=True, text=True, timeout=1800,
-                       env=dict(env, PIP_CONSTRAINT=str(constraints)))
-    assert r.returncode == 0, r.stderr[-3000:]
+    # PIP_CONSTRAINT reaches the isolated build env up to pip 26.1, PIP_BUILD_CONSTRAINT after
+    rc, _, err = _run_group([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(dist),
+                             str(src)], 1800, env=dict(env, PIP_CONSTRAINT=str(constraints),
+                                                      PIP_BUILD_CONSTRAINT=str(constraints)))
+    assert rc == 0, err[-3000:]
     (wheel,) = os.listdir(dist)
     py = f"cp{sys.version_info[0]}{sys.version_info[1]}"
     assert wheel.startswith(f"cad_cornerlop-0.1.0-{py}-{py}")

@@ -62,6 +62,50 @@ def test_compile_watch_tells_once_and_times(capsys):
     assert idle.seconds == 0.0 and capsys.readouterr().err == ""
 
 
+OBJMODE_KERNEL = """
+import numba
+from numba import objmode
+
+@numba.njit(cache=True)
+def calls_back(x):
+    with objmode(y="float64"):
+        y = float(x) * 3.0
+    return y
+"""
+
+WATCHED = """
+import sys
+from numba.core import event
+from cad_cornerlop import cli
+import objk
+seen = []
+class L(event.Listener):
+    def on_start(self, ev): seen.append(type(ev.data["dispatcher"]).__name__)
+    def on_end(self, ev): pass
+event.register("numba:compile", L())
+args = cli.build_parser().parse_args(["demo"])
+with cli._watch_compilation(args) as watch:
+    assert objk.calls_back(2.0) == 6.0
+print(objk.calls_back.stats.cache_hits and "hit", watch.seconds, seen)
+"""
+
+
+def test_an_objmode_block_alone_is_not_reported_as_compiling(tmp_path):
+    """numba does not cache objmode blocks: a cached kernel that has one compiles it in every
+    process (the Python-curve callbacks). The CLI neither says "first run only" for that nor
+    counts it as compile time; the same kernel's first compile it does report."""
+    (tmp_path / "objk.py").write_text(OBJMODE_KERNEL)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), ROOT]))
+    env.pop("NUMBA_CACHE_DIR", None)
+    runs = [subprocess.run([sys.executable, "-c", WATCHED], capture_output=True, text=True,
+                           env=env, cwd=str(tmp_path), timeout=300) for _ in range(2)]
+    assert all(r.returncode == 0 for r in runs), runs[-1].stderr
+    first, second = (r.stdout.split(" ", 2) for r in runs)
+    assert first[0] != "hit" and float(first[1]) > 0 and cli.COMPILING in runs[0].stderr
+    assert second[0] == "hit" and "ObjModeLiftedWith" in second[2]  # it did compile the block
+    assert float(second[1]) == 0.0 and cli.COMPILING not in runs[1].stderr
+
+
 def test_outputs_removes_partial_files(tmp_path):
     part, keep = tmp_path / "part.msh", tmp_path / "keep.msh"
     with pytest.raises(KeyboardInterrupt):
