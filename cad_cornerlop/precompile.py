@@ -3,10 +3,10 @@
 numba compiles a kernel the first time it is called, with the argument types of that call, and
 caches the machine code on disk (``cache=True``): in the package's ``__pycache__``, or, when that
 is not writable (a system-wide or read-only install), in the per-user cache directory numba falls
-back to (``~/.cache/numba``); ``NUMBA_CACHE_DIR`` overrides both. A wheel also ships every kernel
-compiled (``_kernels/``, see ``_jit``), and a kernel is looked up there first. The cache files are written
+back to (``~/.cache/numba``); ``NUMBA_CACHE_DIR`` overrides both. The cache files are written
 atomically (a temporary file renamed into place), so processes starting at once each compile
-what they need and the last writer wins; none reads a half-written file.
+what they need and the last writer wins; none reads a half-written file. A wheel also ships every
+kernel compiled (``_kernels/``, see ``_jit``), and a kernel is looked up there first.
 
 :func:`compile_all` runs small meshes that reach every kernel with the argument types real runs
 use (the options that have kernels of their own: smoothing, ODT steps, coarsening, optimal
@@ -148,13 +148,13 @@ def _ready(d) -> bool:
 
 def compile_all() -> Report:
     """Compile (or load from the cache) every kernel; returns what is there and what is not."""
+    from . import _jit
+
     _import_kernel_modules()
     _workloads()
     ks = kernels()
     done = {k: d for k, d in ks.items() if _ready(d)}
     dirs = sorted({d._cache._cache_path for d in done.values() if hasattr(d._cache, "_cache_path")})
-    from . import _jit
-
     if _jit.bundle_magic() is not None:  # a wheel's kernels (read only), looked up first
         dirs.insert(0, _jit.BUNDLE)
     return Report(len(done), dirs, sorted(set(ks) - set(done) - TEST_ONLY))
