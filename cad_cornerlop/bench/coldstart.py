@@ -117,6 +117,35 @@ print(len(compiles))
 """
 
 
+def _stages(import_cache, mesh_cache, counted=False, **run):
+    """CPU seconds of each stage, each in a fresh process (``run``: ``_cpu``'s python, cwd);
+    ``counted``: the cold mesh also counts the kernels that compiled."""
+    t = {}
+    for stage in ("base", "import", "names"):
+        t[stage], _ = _cpu(STAGES[stage], import_cache, **run)
+    t["cadquery"], _ = _cpu(STAGES["cadquery"], mesh_cache, **run)
+    t["cold"], out = _cpu(COUNTED if counted else STAGES["mesh"], mesh_cache, capture=True, **run)
+    t["cold_in"], *compiled = (float(v) for v in out.split())
+    t["compiled"] = int(compiled[0]) if compiled else None
+    t["warm"], out = _cpu(STAGES["mesh"], mesh_cache, capture=True, **run)
+    t["warm_in"] = float(out)
+    return t
+
+
+def _report(t):
+    base, cq = t["base"], t["cadquery"]
+    compiled = "" if t["compiled"] is None else f"; {t['compiled']} kernels compiled"
+    print("stage                          CPU s   beyond   goal")
+    print(f"import numpy, numba, shapely  {base:7.2f}")
+    print(f"import cad_cornerlop (cold)   {t['import']:7.2f}            (loads none of them)")
+    print(f"  and every public name       {t['names']:7.2f}  {t['names'] - base:7.2f}   <= 3")
+    print(f"import cadquery               {cq:7.2f}")
+    print(f"first mesh, README plate      {t['cold']:7.2f}  {t['cold'] - cq:7.2f}   <= 30 (aim 10); "
+          f"in-process {t['cold_in']:.2f}{compiled}")
+    print(f"warm start, README plate      {t['warm']:7.2f}  {t['warm'] - cq:7.2f}   <= 1.5; "
+          f"in-process {t['warm_in']:.2f}")
+
+
 def _cpu(code, cache_dir, capture=False, python=sys.executable, cwd=None):
     """CPU seconds (user + system) of ``python -c code`` in a fresh process."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
@@ -145,21 +174,7 @@ def main(argv=None):
         if os.listdir(d):
             raise SystemExit(f"coldstart: {d} is not empty; the cold stages need an empty cache")
 
-    base, _ = _cpu(STAGES["base"], caches["import"])
-    imp, _ = _cpu(STAGES["import"], caches["import"])
-    names, _ = _cpu(STAGES["names"], caches["import"])
-    cq, _ = _cpu(STAGES["cadquery"], caches["mesh"])
-    cold, cold_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True)
-    warm, warm_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True)
-    print("stage                          CPU s   beyond   goal")
-    print(f"import numpy, numba, shapely  {base:7.2f}")
-    print(f"import cad_cornerlop (cold)   {imp:7.2f}            (loads none of them)")
-    print(f"  and every public name       {names:7.2f}  {names - base:7.2f}   <= 3")
-    print(f"import cadquery               {cq:7.2f}")
-    print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10); "
-          f"in-process {float(cold_in):.2f}")
-    print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5; "
-          f"in-process {float(warm_in):.2f}")
+    _report(_stages(caches["import"], caches["mesh"]))
     if ns.profile:
         _, out = _cpu(PROFILE.replace("TOP", str(ns.profile)), caches["profile"], capture=True)
         print(f"\ncompile time per function, cold first mesh (top {ns.profile}):")
@@ -192,23 +207,9 @@ def _wheel(wheel):
         path, bundled = where.split()
         if not path.startswith(venv) or bundled != "True":
             raise SystemExit(f"coldstart --wheel: imported {path}, bundle used: {bundled}")
-        base, _ = _cpu(STAGES["base"], caches["import"], **run)
-        imp, _ = _cpu(STAGES["import"], caches["import"], **run)
-        names, _ = _cpu(STAGES["names"], caches["import"], **run)
-        cq, _ = _cpu(STAGES["cadquery"], caches["mesh"], **run)
-        cold, out = _cpu(COUNTED, caches["mesh"], capture=True, **run)
-        cold_in, n = out.split()
-        warm, warm_in = _cpu(STAGES["mesh"], caches["mesh"], capture=True, **run)
+        t = _stages(caches["import"], caches["mesh"], counted=True, **run)
         print(f"wheel {os.path.basename(wheel)}, installed in a fresh venv, empty numba cache")
-        print("stage                          CPU s   beyond   goal")
-        print(f"import numpy, numba, shapely  {base:7.2f}")
-        print(f"import cad_cornerlop (cold)   {imp:7.2f}            (loads none of them)")
-        print(f"  and every public name       {names:7.2f}  {names - base:7.2f}   <= 3")
-        print(f"import cadquery               {cq:7.2f}")
-        print(f"first mesh, README plate      {cold:7.2f}  {cold - cq:7.2f}   <= 30 (aim 10); "
-              f"in-process {float(cold_in):.2f}; {int(n)} kernels compiled")
-        print(f"warm start, README plate      {warm:7.2f}  {warm - cq:7.2f}   <= 1.5; "
-              f"in-process {float(warm_in):.2f}")
+        _report(t)
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return 0
