@@ -6,8 +6,8 @@ A wheel built from this source (``_build/backend.py``) also carries ``_kernels/`
 ``cornerlop compile`` fills, compiled for numba's ``generic`` CPU, so that it runs on any machine
 of the wheel's platform. A kernel is looked up there first, then in numba's own cache.
 
-The bundle is used only when its ``MANIFEST.json`` matches this process: the same numba, Python
-and LLVM target triple, and the same sources. The source digest covers every ``.py`` file of the
+The bundle is used only when its ``MANIFEST.json`` matches this process: the same numba, NumPy
+major version, Python and LLVM target triple, and the same sources. The source digest covers every ``.py`` file of the
 package, not each kernel's own file as numba's index does: a cached caller carries its callees'
 machine code, so a kernel whose file is unchanged is stale when a file it calls into has changed.
 A bundle that does not match is ignored whole, and the kernels compile as they would without it;
@@ -35,7 +35,8 @@ from numba.core.dispatcher import Dispatcher
 from .errors import BundleWarning  # noqa: F401  (raised here; public in the package)
 
 PACKAGE = os.path.dirname(os.path.abspath(__file__))
-BUNDLE = os.path.join(PACKAGE, "_kernels")
+BUNDLE_NAME = "_kernels"
+BUNDLE = os.path.join(PACKAGE, BUNDLE_NAME)
 MANIFEST = "MANIFEST.json"
 
 
@@ -43,7 +44,7 @@ def source_digest(root: str = PACKAGE) -> str:
     """sha256 over the relative path and bytes of every ``.py`` file under ``root``."""
     h = hashlib.sha256()
     for dirpath, dirnames, files in os.walk(root):
-        dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", "_kernels"))
+        dirnames[:] = sorted(d for d in dirnames if d not in ("__pycache__", BUNDLE_NAME))
         for f in sorted(files):
             if f.endswith(".py"):
                 path = os.path.join(dirpath, f)
@@ -53,10 +54,11 @@ def source_digest(root: str = PACKAGE) -> str:
     return h.hexdigest()
 
 
-def _triple() -> str:
+def _magic() -> tuple:
+    """This process's codegen key, numba's ``magic_tuple``: (target triple, CPU name, features)."""
     from numba.core.registry import cpu_target
 
-    return cpu_target.target_context.codegen()._llvm_module.triple
+    return cpu_target.target_context.codegen().magic_tuple()
 
 
 def this_process() -> dict:
@@ -65,7 +67,7 @@ def this_process() -> dict:
     import numpy
 
     return {"numba": numba.__version__, "python": list(sys.version_info[:2]),
-            "numpy": int(numpy.__version__.split(".")[0]), "triple": _triple()}
+            "numpy": int(numpy.__version__.split(".")[0]), "triple": _magic()[0]}
 
 
 #: why the bundle is not used (set once per process by :func:`bundle_magic`), warned about
@@ -111,9 +113,8 @@ def portable_magic() -> tuple:
     """This process's codegen key, checked to be one a bundle can ship: machine code for numba's
     ``generic`` CPU, cached in the source tree."""
     from numba.core import config
-    from numba.core.registry import cpu_target
 
-    magic = cpu_target.target_context.codegen().magic_tuple()
+    magic = _magic()
     if magic[1:] != ("generic", "") or config.CACHE_DIR:
         raise RuntimeError("a kernel bundle needs NUMBA_CPU_NAME=generic, no NUMBA_CPU_FEATURES and "
                            "no NUMBA_CACHE_DIR (the kernels must cache in the source tree)")
@@ -127,7 +128,7 @@ def write_bundle(package: str = PACKAGE, **extra) -> int:
     import shutil
 
     magic = portable_magic()
-    bundle = os.path.join(package, "_kernels")
+    bundle = os.path.join(package, BUNDLE_NAME)
     moved = 0
     for dirpath, _, files in os.walk(package):
         if os.path.basename(dirpath) != "__pycache__" or dirpath.startswith(bundle):
