@@ -364,7 +364,7 @@ def test_backend_wheel_is_platform_tagged_with_a_valid_record(tmp_path):
 
 #: the README's CadQuery plate, meshed in a fresh process: the kernels that compiled, the mesh
 WHEEL_PROBE = """
-import hashlib, json
+import hashlib, json, sys
 import numpy as np
 from numba.core import event
 compiled = []
@@ -379,6 +379,9 @@ sketch = (cq.Sketch().rect(4, 2).vertices().fillet(0.3)
           .push([(-1, 0), (1, 0)]).circle(0.3, mode="s").reset())
 m = cl.mesh(sketch, max_area=0.01)
 m.verify()
+sys.path.insert(0, TESTS)  # the independent check against OCC's own faces (tests/occ_check.py)
+from occ_check import check_mesh, occ_faces
+check_mesh(occ_faces(sketch), m)
 digest = hashlib.sha1(np.ascontiguousarray(m.points).tobytes()
                       + np.ascontiguousarray(m.triangles).tobytes()).hexdigest()
 print(json.dumps({"file": cl.__file__, "bundle": _jit.bundle_magic() is not None,
@@ -406,7 +409,8 @@ def _run_group(cmd, timeout, **kw):
 def test_the_wheel_end_to_end(tmp_path):
     """pip builds the wheel (its isolated build environment, the bundle step, the repack), a
     fresh virtual environment installs it, and the README plate meshes there from an empty
-    numba cache with no kernel compiled, the same mesh as this source tree's."""
+    numba cache with no kernel compiled, the same mesh as this source tree's; both pass
+    ``verify()`` and the check against OCC's faces."""
     import shutil
 
     import numba
@@ -446,14 +450,15 @@ def test_the_wheel_end_to_end(tmp_path):
     assert r.returncode == 0, r.stderr
     cache = tmp_path / "cache"
     cache.mkdir()
-    r = subprocess.run([vpy, "-c", WHEEL_PROBE], capture_output=True, text=True, timeout=600,
+    probe = WHEEL_PROBE.replace("TESTS", repr(os.path.join(ROOT, "tests")))
+    r = subprocess.run([vpy, "-c", probe], capture_output=True, text=True, timeout=600,
                        cwd=str(tmp_path), env=dict(env, NUMBA_CACHE_DIR=str(cache)))
     assert r.returncode == 0, r.stderr
     got = json.loads(r.stdout)
     assert got["file"].startswith(str(venv)) and got["bundle"] is True
     assert got["compiled"] == [] and _files(cache) == []
     # the control: the source tree, host-CPU kernels (compiled or cached), the same mesh
-    here = subprocess.run([sys.executable, "-c", WHEEL_PROBE], capture_output=True, text=True,
+    here = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                           timeout=1800, cwd=ROOT, env=env)
     assert here.returncode == 0, here.stderr
     mine = json.loads(here.stdout)
